@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>dct_tcu</name>
+  <version>0.1.0</version>
+  <description>Transmission control unit (TCU) under test in the DCT SIL testbench.</description>
+  <maintainer email="dct-sil@example.org">DCT SIL testbench maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>dct_msgs_py</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

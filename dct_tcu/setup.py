@@ -1,0 +1,21 @@
+from setuptools import find_packages, setup
+
+package_name = 'dct_tcu'
+
+setup(
+    name=package_name,
+    # Keep equal to <version> in package.xml (checked by tests/packaging).
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'tests', 'tests.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='DCT SIL testbench maintainers',
+    maintainer_email='dct-sil@example.org',
+    description='Transmission control unit of the DCT SIL testbench.',
+    license='Apache-2.0',
+    entry_points={},
+)

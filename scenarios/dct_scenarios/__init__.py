@@ -1,0 +1,1 @@
+"""Scenarios and the dct-sim command-line tool of the DCT software-in-the-loop testbench."""
