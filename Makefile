@@ -1,0 +1,51 @@
+# DCT software-in-the-loop testbench: one virtual environment at .venv/ holds the
+# ROS 2 Jazzy wheels, the tools and the four packages (editable installs).
+#
+#   make demo    install (once) and run the wide-open-throttle demo
+#   make test    install (once) and run the test suite
+#   make clean   remove the virtual environment and everything built or logged
+
+PYTHON ?= python3
+VENV   := .venv
+VPY    := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+PACKAGES := dct_msgs_py dct_plant dct_tcu scenarios
+PACKAGE_FILES := $(foreach p,$(PACKAGES),$(p)/setup.py $(p)/setup.cfg $(p)/package.xml)
+
+# Keep DDS on this machine: discovery off for the single-process demo (the test
+# harness sets LOCALHOST plus its own domain id where it starts several processes),
+# ROS logs inside the project.
+export ROS_AUTOMATIC_DISCOVERY_RANGE := OFF
+export ROS_LOG_DIR := $(CURDIR)/.ros_log
+# Let the venv's ros-wheels-bootstrapper compute LD_LIBRARY_PATH itself, even when
+# make is started from a process that already went through another bootstrap.
+unexport _ROS_WHEELS_BOOTSTRAP_COMPLETE
+
+.PHONY: all demo test install clean
+
+all: test
+
+install: $(STAMP)
+
+$(STAMP): requirements.txt $(PACKAGE_FILES)
+	test -x $(VPY) || $(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --disable-pip-version-check -r requirements.txt
+	# Editable installs, built with the pinned setuptools (no build isolation, so no
+	# newer setuptools is fetched); code edits need no reinstall. "compat" mode puts
+	# each package folder on sys.path through a .pth file, so the real package wins
+	# over the same-named source folder (a namespace package) when Python runs from
+	# the repository root; the default finder-based mode loses to it.
+	$(VPY) -m pip install --disable-pip-version-check --no-build-isolation --no-deps \
+		--config-settings editable_mode=compat $(foreach p,$(PACKAGES),-e ./$(p))
+	touch $@
+
+demo: $(STAMP)
+	$(VENV)/bin/dct-sim demo
+
+test: $(STAMP)
+	$(VPY) -m pytest $(PYTEST_ARGS)
+
+clean:
+	rm -rf $(VENV) build install log .ros_log .pytest_cache
+	find . -path ./.git -prune -o \( -name __pycache__ -o -name '*.egg-info' \) -prune -exec rm -rf {} +
