@@ -21,6 +21,8 @@ export ROS_LOG_DIR := $(CURDIR)/.ros_log
 # Let the venv's ros-wheels-bootstrapper compute LD_LIBRARY_PATH itself, even when
 # make is started from a process that already went through another bootstrap.
 unexport _ROS_WHEELS_BOOTSTRAP_COMPLETE
+# Static peers and DDS profile files could point traffic elsewhere: never inherit them.
+unexport ROS_STATIC_PEERS ROS_LOCALHOST_ONLY FASTRTPS_DEFAULT_PROFILES_FILE FASTDDS_DEFAULT_PROFILES_FILE
 
 .PHONY: all demo test install clean
 

@@ -5,7 +5,8 @@ defaults set here keep all DDS traffic inside the process:
 
 * ``ROS_AUTOMATIC_DISCOVERY_RANGE=OFF`` (nodes in one process still find each other),
 * ``ROS_LOG_DIR`` under the repository's ``.ros_log/`` (or a temporary folder when
-  the package is installed outside a source checkout).
+  the package is installed outside a source checkout),
+* no ``ROS_STATIC_PEERS``.
 
 They are set with ``os.environ.setdefault`` when this module is imported, before
 anything imports rclpy; a value already exported by the caller is kept.
@@ -41,6 +42,9 @@ def _default_log_dir():
 def set_ros_env_defaults(environ=None):
     """Set the loopback-only ROS defaults in ``environ`` (``os.environ`` by default)."""
     env = os.environ if environ is None else environ
+    # All nodes of a dct-sim run live in this process: static peers (which DDS
+    # contacts whatever the discovery range) are never needed.
+    env.pop('ROS_STATIC_PEERS', None)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
     env.setdefault('ROS_LOG_DIR', _default_log_dir())
     return env
