@@ -1,0 +1,191 @@
+"""Packaging: the four ament_python packages build with colcon and run as `ros2 run` would.
+
+(a) every package.xml is a valid format-3 ament_python manifest and agrees with setup.py;
+(b) ``colcon build`` (no --symlink-install) of the repository into a temporary folder
+    installs ``lib/dct_plant/plant_node``, found through the ament index;
+(c) that executable starts, its node ``dct_plant`` with ``/clock`` and
+    ``/dct/plant/state`` appears in the graph of another process (LOCALHOST discovery,
+    the run's domain id), and it exits on SIGINT.
+"""
+
+import configparser
+import os
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+import harness
+
+REPO = harness.REPO_ROOT
+
+# package name -> source folder
+PACKAGES = {
+    'dct_msgs_py': 'dct_msgs_py',
+    'dct_plant': 'dct_plant',
+    'dct_tcu': 'dct_tcu',
+    'dct_scenarios': 'scenarios',
+}
+
+COLCON = Path(sysconfig.get_path('scripts')) / 'colcon'
+
+
+def _run(cmd, **kwargs):
+    kwargs.setdefault('capture_output', True)
+    kwargs.setdefault('text', True)
+    kwargs.setdefault('timeout', 300)
+    return subprocess.run(cmd, **kwargs)
+
+
+# --- (a) manifests -------------------------------------------------------------------
+
+@pytest.mark.parametrize('name, folder', sorted(PACKAGES.items()))
+def test_package_xml_is_valid_ament_python(name, folder):
+    from catkin_pkg.package import parse_package
+
+    warnings = []
+    # parse_package validates the manifest (names, version, e-mail addresses, ...).
+    package = parse_package(str(REPO / folder / 'package.xml'), warnings=warnings)
+    package.validate(warnings=warnings)
+    assert warnings == []
+    assert package.name == name
+    assert package.package_format == 3
+    assert package.get_build_type() == 'ament_python'
+    assert package.version == '0.1.0'
+    assert [str(lic) for lic in package.licenses] == ['Apache-2.0']
+    assert package.maintainers and all(m.email for m in package.maintainers)
+
+
+@pytest.mark.parametrize('name, folder', sorted(PACKAGES.items()))
+def test_setup_py_agrees_with_package_xml(name, folder):
+    from catkin_pkg.package import parse_package
+
+    package = parse_package(str(REPO / folder / 'package.xml'))
+    result = _run([sys.executable, 'setup.py', '--name', '--version'], cwd=REPO / folder)
+    assert result.returncode == 0, result.stderr
+    lines = [line.strip() for line in result.stdout.splitlines() if line.strip()]
+    assert lines[-2:] == [name, package.version]
+
+
+@pytest.mark.parametrize('name, folder', sorted(PACKAGES.items()))
+def test_ament_resource_marker_and_setup_cfg(name, folder):
+    marker = REPO / folder / 'resource' / name
+    assert marker.is_file() and marker.stat().st_size == 0
+    config = configparser.ConfigParser()
+    config.read(REPO / folder / 'setup.cfg')
+    assert config['develop']['script_dir'] == '$base/lib/' + name
+    assert config['install']['install_scripts'] == '$base/lib/' + name
+
+
+def test_license_file_is_apache_2():
+    text = (REPO / 'LICENSE').read_text()
+    assert 'Apache License' in text and 'Version 2.0, January 2004' in text
+
+
+def test_colcon_identifies_ament_python_packages():
+    assert COLCON.is_file(), 'colcon is not installed next to %s' % sys.executable
+    result = _run([str(COLCON), '--log-base', os.devnull, 'list', '--base-paths', str(REPO)],
+                  cwd=harness.log_dir())
+    assert result.returncode == 0, result.stderr
+    listed = {}
+    for line in result.stdout.splitlines():
+        name, path, kind = line.split('\t')
+        listed[name] = (Path(path).name, kind)
+    assert listed == {name: (folder, '(ros.ament_python)')
+                      for name, folder in PACKAGES.items()}
+
+
+# --- (b) colcon build and the ament index --------------------------------------------
+
+@pytest.fixture(scope='module')
+def colcon_install(tmp_path_factory):
+    """Build the repository with colcon into a temporary folder; return the install base."""
+    base = tmp_path_factory.mktemp('colcon')
+    result = _run([str(COLCON), '--log-base', str(base / 'log'), 'build',
+                   '--base-paths', str(REPO),
+                   '--build-base', str(base / 'build'),
+                   '--install-base', str(base / 'install')],
+                  cwd=base, timeout=600)
+    assert result.returncode == 0, 'colcon build failed:\n%s\n%s' % (
+        result.stdout[-8000:], result.stderr[-4000:])
+    return base / 'install'
+
+
+@pytest.fixture(scope='module')
+def sourced_env(colcon_install):
+    """The environment after `source <install>/setup.bash`, as a user would have it."""
+    result = _run(['bash', '--noprofile', '--norc', '-c',
+                   'source "$1/setup.bash" && env -0', 'bash', str(colcon_install)],
+                  text=False, timeout=120)
+    assert result.returncode == 0, result.stderr.decode(errors='replace')
+    env = {}
+    for item in result.stdout.split(b'\0'):
+        if b'=' in item:
+            key, _, value = item.decode().partition('=')
+            env[key] = value
+    return env
+
+
+def test_colcon_install_layout(colcon_install):
+    for name in PACKAGES:
+        prefix = colcon_install / name
+        assert (prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / name).is_file()
+        assert (prefix / 'share' / name / 'package.xml').is_file()
+    assert (colcon_install / 'setup.bash').is_file()
+    source_configs = sorted(p.name for p in (REPO / 'dct_plant' / 'config').glob('*.yaml'))
+    installed_configs = sorted(
+        p.name for p in (colcon_install / 'dct_plant' / 'share' / 'dct_plant' / 'config')
+        .glob('*.yaml'))
+    assert installed_configs == source_configs
+    assert (colcon_install / 'dct_scenarios' / 'lib' / 'dct_scenarios' / 'dct-sim').is_file()
+
+
+def _resolve_like_ros2_run(sourced_env, monkeypatch, package, executable):
+    """`ros2 run PACKAGE EXECUTABLE`: ament index prefix + lib/PACKAGE/EXECUTABLE."""
+    from ament_index_python.packages import get_package_prefix
+
+    monkeypatch.setenv('AMENT_PREFIX_PATH', sourced_env['AMENT_PREFIX_PATH'])
+    prefix = get_package_prefix(package)
+    return Path(prefix) / 'lib' / package / executable
+
+
+def test_plant_node_resolves_through_the_ament_index(colcon_install, sourced_env, monkeypatch):
+    assert str(colcon_install / 'dct_plant') in sourced_env['AMENT_PREFIX_PATH'].split(':')
+    path = _resolve_like_ros2_run(sourced_env, monkeypatch, 'dct_plant', 'plant_node')
+    assert path == colcon_install / 'dct_plant' / 'lib' / 'dct_plant' / 'plant_node'
+    assert path.is_file()
+    assert os.access(path, os.X_OK)
+
+
+# --- (c) the installed plant node on the graph ---------------------------------------
+
+def test_installed_plant_node_appears_in_graph_and_stops_on_sigint(
+        colcon_install, sourced_env, monkeypatch, localhost_ros_context, tmp_path):
+    import rclpy
+
+    executable = _resolve_like_ros2_run(sourced_env, monkeypatch, 'dct_plant', 'plant_node')
+    env = harness.multiprocess_env({
+        name: sourced_env[name]
+        for name in ('AMENT_PREFIX_PATH', 'PYTHONPATH', 'COLCON_PREFIX_PATH')
+        if name in sourced_env})
+    stdout_path, stderr_path = tmp_path / 'plant_node.out', tmp_path / 'plant_node.err'
+    with open(stdout_path, 'w') as out, open(stderr_path, 'w') as err:
+        process = subprocess.Popen([str(executable)], env=env, stdout=out, stderr=err,
+                                   cwd=tmp_path)
+    try:
+        node = rclpy.create_node('packaging_test_observer', context=localhost_ros_context)
+        try:
+            harness.wait_for_graph(node, node_names=['dct_plant'],
+                                   topics=['/dct/plant/state', '/clock'],
+                                   timeout=20.0, process=process)
+        except AssertionError as exc:
+            raise AssertionError('%s\n--- plant_node stderr ---\n%s' % (
+                exc, stderr_path.read_text()[-4000:])) from None
+        finally:
+            node.destroy_node()
+    finally:
+        code = harness.stop_process(process, timeout=10.0)
+    assert code is not None, 'plant_node did not exit within 10 s of SIGINT\n' + \
+        stderr_path.read_text()[-4000:]
