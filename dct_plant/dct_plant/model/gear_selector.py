@@ -1,0 +1,89 @@
+"""Gear selector: the four shift forks of the paper's Fig. 1, one gear per input shaft.
+
+Sleeves SYN13, SYN24, SYN5R and SYN6 pre-select gears. Odd gears (1, 3, 5) sit on the hollow shaft driven
+by CL1, even gears (2, 4, 6, R) on the solid shaft driven by CL2. The TCU asks for one target gear per
+shaft; the selector moves the sleeves so that a shaft never has two gears engaged (a sleeve may leave
+neutral only while every other sleeve of that shaft is in neutral) and refuses a request that the
+hardware cannot do at the same time (5 and R share SYN5R).
+"""
+
+from __future__ import annotations
+
+from .parameters import SynchronizerParameters
+from .synchronizer import NO_GEAR, REVERSE, Synchronizer
+
+ODD_GEARS = (1, 3, 5)
+EVEN_GEARS = (2, 4, 6, REVERSE)
+SLEEVE_GEARS = {'SYN13': (1, 3), 'SYN24': (2, 4), 'SYN5R': (5, REVERSE), 'SYN6': (6,)}
+
+
+def shaft_of(gear: int) -> str:
+    """'odd' (hollow shaft, CL1) or 'even' (solid shaft, CL2)."""
+    if gear in ODD_GEARS:
+        return 'odd'
+    if gear in EVEN_GEARS:
+        return 'even'
+    raise ValueError(f'gear {gear!r} is not one of {ODD_GEARS + EVEN_GEARS}')
+
+
+class GearSelector:
+    """Shift forks and sleeves; ``set_targets`` each step, then ``advance``."""
+
+    def __init__(self, params: SynchronizerParameters) -> None:
+        self.sleeves = [Synchronizer(name, gears, params) for name, gears in SLEEVE_GEARS.items()]
+        self._sleeve_of = {gear: sleeve for sleeve in self.sleeves for gear in sleeve.gears}
+        self.refused_gear = NO_GEAR
+
+    def reset(self, odd_gear: int = NO_GEAR, even_gear: int = NO_GEAR) -> None:
+        for gear, shaft in ((odd_gear, 'odd'), (even_gear, 'even')):
+            if gear != NO_GEAR and shaft_of(gear) != shaft:
+                raise ValueError(f'gear {gear} is not on the {shaft} shaft')
+        if odd_gear == 5 and even_gear == REVERSE:
+            raise ValueError('5th and reverse share SYN5R and cannot be engaged together')
+        for sleeve in self.sleeves:
+            held = odd_gear if odd_gear in sleeve.gears else even_gear if even_gear in sleeve.gears else NO_GEAR
+            sleeve.reset(held)
+        self.refused_gear = NO_GEAR
+
+    def set_targets(self, odd_target: int, even_target: int) -> None:
+        """Move the forks towards one target per shaft (NO_GEAR: neutral)."""
+        self.refused_gear = NO_GEAR
+        wanted = {}
+        for target, shaft in ((odd_target, 'odd'), (even_target, 'even')):
+            if target == NO_GEAR:
+                continue
+            if shaft_of(target) != shaft:
+                raise ValueError(f'{shaft} shaft target {target} is not an {shaft} gear')
+            sleeve = self._sleeve_of[target]
+            if sleeve in wanted:
+                # Both gears of one sleeve asked for: the one it already holds or moves to wins.
+                keep = sleeve.gear if sleeve.gear in (wanted[sleeve], target) else wanted[sleeve]
+                self.refused_gear = target if keep != target else wanted[sleeve]
+                wanted[sleeve] = keep
+            else:
+                wanted[sleeve] = target
+        for sleeve in self.sleeves:
+            target = wanted.get(sleeve, NO_GEAR)
+            if target != sleeve.gear and target != NO_GEAR and self._shaft_busy(shaft_of(target), sleeve):
+                target = NO_GEAR  # wait in neutral until the shaft's other sleeve is out
+            sleeve.request(target)
+
+    def _shaft_busy(self, shaft: str, asking: Synchronizer) -> bool:
+        return any(s is not asking and s.gear != NO_GEAR and shaft_of(s.gear) == shaft for s in self.sleeves)
+
+    def advance(self, dt: float) -> None:
+        for sleeve in self.sleeves:
+            sleeve.advance(dt)
+
+    def engaged_gear(self, shaft: str) -> int:
+        """The gear meshed on a shaft (a releasing sleeve still holds its gear), or NO_GEAR."""
+        for sleeve in self.sleeves:
+            if sleeve.engaged and shaft_of(sleeve.gear) == shaft:
+                return sleeve.gear
+        return NO_GEAR
+
+    def synchronizing(self, shaft: str) -> Synchronizer | None:
+        for sleeve in self.sleeves:
+            if sleeve.synchronizing and shaft_of(sleeve.gear) == shaft:
+                return sleeve
+        return None

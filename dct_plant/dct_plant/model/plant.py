@@ -1,0 +1,446 @@
+"""The DCT vehicle: engine, clutches, synchronizers, shafts and road load stepped together.
+
+``DctPlant`` owns the components and advances them in fixed steps (``integrator.step_s``). Each step:
+
+1. the applied clutch pressures follow their commands, the shift forks move (``GearSelector``);
+2. the held torques are evaluated once at the start of the step: engine map (eq 1/10), slipping clutch
+   torques C mu(slip) P (eq 3), synchronizer cone torques (eq 4), road load (eqs 5-6), brake;
+3. each closed link (locked clutch, held wheels) is checked against its static capacity with the torque
+   it must carry; one that cannot hold breaks away in that torque's direction (Modelica ``Clutch``);
+4. the linear drivetrain (eqs 7-33, see ``drivetrain``) is advanced exactly over the step
+   (``exponential_integrator``), with the exact work of every torque and heat of every damper;
+5. a slip that crossed zero closes its link (clutch lock-up, synchronizer meshing, wheels at rest): the
+   speeds are projected onto the new constraint conserving momentum, and the kinetic energy the impact
+   takes is booked as that element's loss.
+
+Inputs are SI: throttle and brake 0..1, clutch apply pressures in Pa, one target gear per shaft
+(0 neutral, 1 3 5 odd, 2 4 6 and -1 for reverse even), torque reduction request in N m, grade in rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from .drivetrain import (BLOCK, BLOCK_ANGLE, ENGINE, HOLLOW, INPUT, N_BODIES, N_STATE, OUTPUT, SOLID,
+                         SPEED0, TWIST_IN, TWIST_OUT, WHEELS, Drivetrain, Topology)
+from .energy_ledger import EnergyLedger
+from .engine import Engine
+from .friction_clutch import FrictionClutch
+from .gear_selector import EVEN_GEARS, ODD_GEARS, GearSelector
+from .parameters import PlantParameters, load_parameters
+from .road_load import RoadLoad
+from .synchronizer import NO_GEAR
+
+_E, _I, _H, _S, _O, _W, _M = (SPEED0 + b for b in (ENGINE, INPUT, HOLLOW, SOLID, OUTPUT, WHEELS, BLOCK))
+_INTEGRAL0 = N_STATE                   # first row of the speed integrals in StepMatrices.stacked
+_CONSTRAINT0 = N_STATE + N_BODIES      # first row of the constraint torques
+_Z = N_STATE + N_BODIES                # length of z = [x; body torques]
+MAX_GRADE_RAD = 0.5
+MAX_TORQUE_REDUCTION_NM = 2000.0
+
+
+class InputError(ValueError):
+    """An input the plant refuses; the message names the field and the value."""
+
+
+@dataclass
+class PlantInputs:
+    throttle: float = 0.0
+    brake: float = 0.0
+    clutch1_pressure_pa: float = 0.0
+    clutch2_pressure_pa: float = 0.0
+    odd_gear_target: int = NO_GEAR
+    even_gear_target: int = NO_GEAR
+    torque_reduction_nm: float = 0.0
+    grade_rad: float = 0.0
+
+    def validate(self, params: PlantParameters) -> None:
+        """Raise ``InputError`` naming the first field that is not finite or out of its range."""
+        limits = {
+            'throttle': (0.0, 1.0), 'brake': (0.0, 1.0),
+            'clutch1_pressure_pa': (0.0, params.clutch1.max_pressure_pa),
+            'clutch2_pressure_pa': (0.0, params.clutch2.max_pressure_pa),
+            'torque_reduction_nm': (0.0, MAX_TORQUE_REDUCTION_NM),
+            'grade_rad': (-MAX_GRADE_RAD, MAX_GRADE_RAD),
+        }
+        for name, (low, high) in limits.items():
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InputError(f'{name}: expected a finite number, got {value!r}')
+            if not low <= value <= high:
+                raise InputError(f'{name}: value {value!r} is outside [{low}, {high}]')
+        for name, allowed in (('odd_gear_target', (NO_GEAR,) + ODD_GEARS),
+                              ('even_gear_target', (NO_GEAR,) + EVEN_GEARS)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or value not in allowed:
+                raise InputError(f'{name}: value {value!r} is not one of {allowed}')
+
+
+@dataclass
+class PlantState:
+    """One sample of the plant, SI units. Speeds are of each body in its own frame (rad/s)."""
+
+    time_s: float
+    engine_speed_radps: float
+    input_shaft_speed_radps: float
+    hollow_shaft_speed_radps: float
+    solid_shaft_speed_radps: float
+    output_speed_radps: float
+    wheel_speed_radps: float
+    block_speed_radps: float
+    block_angle_rad: float
+    input_shaft_twist_rad: float
+    output_shaft_twist_rad: float
+    engine_torque_nm: float
+    input_shaft_torque_nm: float
+    output_torque_nm: float
+    mount_torque_nm: float
+    clutch1_pressure_pa: float
+    clutch2_pressure_pa: float
+    clutch1_slip_radps: float
+    clutch2_slip_radps: float
+    clutch1_torque_nm: float
+    clutch2_torque_nm: float
+    clutch1_state: int
+    clutch2_state: int
+    odd_gear_engaged: int
+    even_gear_engaged: int
+    sleeve_positions: tuple[float, ...]
+    sleeve_phases: tuple[int, ...]
+    vehicle_speed_mps: float
+    vehicle_accel_mps2: float
+    distance_m: float
+    tractive_force_n: float
+    wheels_held: bool
+    effective_throttle: float
+    fuel_cut: bool
+    engine_stalled: bool
+    energy: EnergyLedger = field(repr=False)
+
+    @property
+    def engaged_gear(self) -> int:
+        """The gear carrying the drive: the meshed gear of the locked clutch's shaft, else 0."""
+        if self.clutch1_state == 2 and self.odd_gear_engaged:
+            return self.odd_gear_engaged
+        if self.clutch2_state == 2 and self.even_gear_engaged:
+            return self.even_gear_engaged
+        return NO_GEAR
+
+
+@dataclass(frozen=True)
+class InitialConditions:
+    speed_mps: float = 0.0
+    odd_gear: int = NO_GEAR
+    even_gear: int = NO_GEAR
+    clutch1_locked: bool = False
+    clutch2_locked: bool = False
+    engine_speed_radps: float | None = None    # None: idle speed, or the locked clutch's shaft speed
+
+
+def _sign(value: float) -> float:
+    return 1.0 if value > 0.0 else -1.0 if value < 0.0 else 0.0
+
+
+class DctPlant:
+    """The plant's physics core. ``inputs`` is read at every step; ``advance(seconds)`` steps it."""
+
+    def __init__(self, params: PlantParameters | None = None, initial: InitialConditions | None = None,
+                 engine: Engine | None = None) -> None:
+        self.params = params if params is not None else load_parameters()
+        p = self.params
+        self.step_s = p.integrator.step_s
+        self._refinement = p.integrator.lock_refinement
+        self.drivetrain = Drivetrain(p)
+        self.engine = engine if engine is not None else Engine(p.engine)
+        self.clutch1 = FrictionClutch(p.clutch1, 'clutch1')
+        self.clutch2 = FrictionClutch(p.clutch2, 'clutch2')
+        self.selector = GearSelector(p.synchronizer)
+        self.road = RoadLoad(p.vehicle)
+        self._rd = p.vehicle.rolling_radius_m
+        self._cone_torque = p.synchronizer.cone_torque_nm
+        self._final_drive = p.gearbox.final_drive_ratio
+        self._inertia = self.drivetrain.inertia.tolist()
+        self.inputs = PlantInputs()
+        self.reset(initial or InitialConditions())
+
+    # ----------------------------------------------------------------------------------------- set-up
+    def reset(self, initial: InitialConditions) -> None:
+        dt = self.drivetrain
+        self.engine.reset()
+        self.clutch1.reset()
+        self.clutch2.reset()
+        self.selector.reset(initial.odd_gear, initial.even_gear)
+        self.inputs = PlantInputs(odd_gear_target=initial.odd_gear, even_gear_target=initial.even_gear)
+        output = initial.speed_mps / self._rd
+        hollow = dt.shaft_ratio(initial.odd_gear) * output if initial.odd_gear else 0.0
+        solid = dt.shaft_ratio(initial.even_gear) * output if initial.even_gear else 0.0
+        idle = self.params.engine.idle_speed_radps
+        if initial.clutch1_locked and initial.clutch2_locked:
+            raise ValueError('both clutches cannot start locked')
+        if initial.clutch1_locked:
+            engine_speed = hollow
+        elif initial.clutch2_locked:
+            engine_speed = solid
+        else:
+            engine_speed = idle if initial.engine_speed_radps is None else initial.engine_speed_radps
+        if not initial.odd_gear and not initial.clutch1_locked:
+            hollow = engine_speed if initial.clutch1_locked else 0.0
+        self.clutch1.locked = initial.clutch1_locked
+        self.clutch2.locked = initial.clutch2_locked
+        x = [0.0] * N_STATE
+        x[_E] = x[_I] = engine_speed
+        x[_H], x[_S], x[_O], x[_W] = hollow, solid, output, output
+        self._x = x
+        self._wheels_held = initial.speed_mps == 0.0
+        self._wheel_direction = 0.0
+        self._ticks = 0
+        self._distance = 0.0
+        self._accel = 0.0
+        self._torques = [0.0] * N_BODIES
+        self._element = {'engine': 0.0, 'clutch1': 0.0, 'clutch2': 0.0}
+        self.ledger = EnergyLedger()
+        self.ledger.initial_stored_j = self.ledger.stored_j = self.stored_energy()
+        self._topology = self._current_topology()
+
+    def set_inputs(self, inputs: PlantInputs) -> None:
+        """Validate and take new inputs; on an error the previous inputs stay in force."""
+        inputs.validate(self.params)
+        self.inputs = inputs
+        self.selector.set_targets(inputs.odd_gear_target, inputs.even_gear_target)
+
+    # ------------------------------------------------------------------------------------ stepping
+    @property
+    def time_s(self) -> float:
+        return self._ticks * self.step_s / self._refinement
+
+    def advance(self, duration_s: float) -> None:
+        """Advance by ``duration_s`` (rounded to whole steps)."""
+        for _ in range(max(1, round(duration_s / self.step_s))):
+            self._step(self.step_s, self._refinement)
+
+    def _current_topology(self) -> Topology:
+        return Topology(self.selector.engaged_gear('odd'), self.selector.engaged_gear('even'),
+                        self.clutch1.locked, self.clutch2.locked, self._wheels_held)
+
+    def _friction_torques(self, x: list[float], topology: Topology) -> tuple[float, float, float, float]:
+        """Slipping clutch torques (to their shafts), wheel friction torque and its capacity."""
+        t1 = 0.0 if topology.clutch1_locked else self.clutch1.slip_torque(x[_I] - x[_H])
+        t2 = 0.0 if topology.clutch2_locked else self.clutch2.slip_torque(x[_I] - x[_S])
+        capacity = self.road.friction_capacity(self.inputs.brake, self.inputs.grade_rad)
+        if topology.wheels_held:
+            return t1, t2, 0.0, capacity
+        direction = _sign(x[_W]) or self._wheel_direction
+        return t1, t2, -direction * capacity, capacity
+
+    def _cone(self, shaft_body: int, shaft: str, x: list[float]) -> tuple[float, float, float]:
+        """Synchronizer cone torque in the layshaft frame, its gear ratio, and the slip it acts on."""
+        sleeve = self.selector.synchronizing(shaft)
+        if sleeve is None:
+            return 0.0, 1.0, 0.0
+        ratio = self.drivetrain.gear_ratio[sleeve.gear]
+        slip = x[shaft_body] / ratio - self._final_drive * x[_O]
+        return self._cone_torque * _sign(slip), ratio, slip
+
+    def _step(self, h: float, ticks: int) -> None:
+        """One step of ``h``; split into ``ticks`` sub-steps when a link would close inside it."""
+        inputs = self.inputs
+        x = self._x
+        pressures = self.clutch1.pressure_pa, self.clutch2.pressure_pa
+        self.clutch1.apply_pressure(inputs.clutch1_pressure_pa, h)
+        self.clutch2.apply_pressure(inputs.clutch2_pressure_pa, h)
+        topology = self._topology
+        engine_torque = self.engine.torque(inputs.throttle, x[_E], inputs.torque_reduction_nm)
+        road = self.road.aero_and_grade_torque(x[_W] * self._rd, inputs.grade_rad)
+        cone_odd, ratio_odd, slip_odd = self._cone(_H, 'odd', x)
+        cone_even, ratio_even, slip_even = self._cone(_S, 'even', x)
+        base = [engine_torque, 0.0, -cone_odd / ratio_odd, -cone_even / ratio_even,
+                (cone_odd + cone_even) * self._final_drive, road, 0.0]
+        for _ in range(4):
+            t1, t2, t_wheel, wheel_capacity = self._friction_torques(x, topology)
+            tau = base[:]
+            tau[INPUT] -= t1 + t2
+            tau[HOLLOW] += t1
+            tau[SOLID] += t2
+            tau[WHEELS] += t_wheel
+            mats = self.drivetrain.step_matrices(topology, h)
+            z = np.array(x + tau)
+            out_array = mats.stacked @ z
+            out = out_array.tolist()
+            broken = self._break_away(out[_CONSTRAINT0:mats.constraints_end], mats.constraint_names,
+                                      wheel_capacity)
+            if broken is None:
+                break
+            topology = broken
+        self._topology = topology
+        x_new = out[:N_STATE]
+        closing = self._closing_links(x, x_new, slip_odd, slip_even)
+        if closing and ticks > 1:
+            # A slip reverses inside the step: resolve the lock-up instant on a finer grid.
+            self.clutch1.pressure_pa, self.clutch2.pressure_pa = pressures
+            for _ in range(ticks):
+                self._step(h / ticks, 1)
+            return
+        end = mats.constraints_end
+        damping = float(z @ out_array[end:end + _Z])
+        reaction = float(z @ out_array[end + _Z:end + 2 * _Z])
+        speed_integral = out[_INTEGRAL0:_INTEGRAL0 + N_BODIES]
+        self._book(engine_torque, t1, t2, t_wheel, road, (cone_odd, ratio_odd), (cone_even, ratio_even),
+                   speed_integral, damping, reaction)
+        self._accel = (x_new[_W] - x[_W]) * self._rd / h
+        self._distance += speed_integral[WHEELS] * self._rd
+        self._torques = tau
+        self._element['engine'], self._element['clutch1'], self._element['clutch2'] = engine_torque, t1, t2
+        self._x = x_new
+        for link in closing:
+            self._close(link)
+        self.engine.update(self._x[_E], h)
+        self.selector.advance(h)
+        self._topology = self._current_topology()
+        self._ticks += ticks
+
+    def _break_away(self, link_torques: list[float], names: tuple[str, ...],
+                    wheel_capacity: float) -> Topology | None:
+        """Open the first closed link whose torque exceeds its static capacity; the new topology or None."""
+        for name, torque in zip(names, link_torques):
+            if name == 'clutch1' or name == 'clutch2':
+                clutch = self.clutch1 if name == 'clutch1' else self.clutch2
+                if abs(torque) > clutch.static_capacity():
+                    clutch.locked = False
+                    clutch.slip_direction = _sign(torque)
+                    return self._current_topology()
+            elif name == 'wheels' and abs(torque) > wheel_capacity:
+                self._wheels_held = False
+                self._wheel_direction = -_sign(torque)
+                return self._current_topology()
+        return None
+
+    def _closing_links(self, x_old: list[float], x: list[float], slip_odd: float, slip_even: float) -> list[str]:
+        """Links whose slip reached or crossed zero between ``x_old`` and ``x``."""
+        closing = []
+        for clutch, shaft in ((self.clutch1, _H), (self.clutch2, _S)):
+            if clutch.locked or clutch.static_capacity() <= 0.0:
+                continue
+            before = x_old[_I] - x_old[shaft] or clutch.slip_direction
+            if before * (x[_I] - x[shaft]) <= 0.0:
+                closing.append(clutch.name)
+        for shaft, body, slip_before in (('odd', _H, slip_odd), ('even', _S, slip_even)):
+            sleeve = self.selector.synchronizing(shaft)
+            if sleeve is not None:
+                slip_after = x[body] / self.drivetrain.gear_ratio[sleeve.gear] - self._final_drive * x[_O]
+                if slip_before * slip_after <= 0.0:
+                    closing.append(shaft)
+        if not self._wheels_held and (x_old[_W] or self._wheel_direction) * x[_W] <= 0.0:
+            closing.append('wheels')
+        return closing
+
+    def _close(self, link: str) -> None:
+        """Close one link with a momentum-conserving impact and book the energy it takes."""
+        if link in ('clutch1', 'clutch2'):
+            clutch = self.clutch1 if link == 'clutch1' else self.clutch2
+            clutch.locked = True
+            if not self.drivetrain.is_consistent(self._current_topology()):
+                clutch.locked = False  # a second lock would tie both meshed gears up: keep slipping
+                return
+            clutch.slip_direction = 0.0
+            self._impact(f'{link}_loss_j')
+        elif link == 'wheels':
+            self._wheels_held = True
+            share = self.road.rolling_torque_share(self.inputs.brake, self.inputs.grade_rad)
+            lost = self._impact(None)
+            self.ledger.rolling_loss_j += share * lost
+            self.ledger.brake_loss_j += (1.0 - share) * lost
+        else:
+            self.selector.synchronizing(link).engage()
+            self._impact('synchronizer_loss_j')
+
+    def _impact(self, loss_field: str | None) -> float:
+        """Project the speeds onto the current topology's links; book and return the energy it takes."""
+        self._topology = self._current_topology()
+        before = self.kinetic_energy()
+        projection = self.drivetrain.step_matrices(self._topology, self.step_s).projection
+        self._x = (projection @ np.array(self._x)).tolist()
+        lost = before - self.kinetic_energy()
+        if loss_field is not None:
+            setattr(self.ledger, loss_field, getattr(self.ledger, loss_field) + lost)
+        return lost
+
+    def _book(self, engine_torque: float, t1: float, t2: float, t_wheel: float, road: float,
+              cone_odd: tuple[float, float], cone_even: tuple[float, float], w: list[float],
+              damping: float, reaction: float) -> None:
+        ledger = self.ledger
+        engine_work = engine_torque * w[ENGINE]
+        ledger.engine_work_j += engine_work
+        if engine_work > 0.0:
+            ledger.engine_positive_work_j += engine_work
+        ledger.clutch1_loss_j += t1 * (w[INPUT] - w[HOLLOW])
+        ledger.clutch2_loss_j += t2 * (w[INPUT] - w[SOLID])
+        fd = self._final_drive
+        for (cone, ratio), body in ((cone_odd, HOLLOW), (cone_even, SOLID)):
+            if cone:
+                ledger.synchronizer_loss_j += cone * (w[body] / ratio - fd * w[OUTPUT])
+        wheel_travel = w[WHEELS]
+        if t_wheel:
+            share = self.road.rolling_torque_share(self.inputs.brake, self.inputs.grade_rad)
+            lost = -t_wheel * wheel_travel
+            ledger.rolling_loss_j += share * lost
+            ledger.brake_loss_j += (1.0 - share) * lost
+        grade = self.road.weight_n * math.sin(self.inputs.grade_rad) * self._rd
+        ledger.grade_potential_j += grade * wheel_travel
+        ledger.aero_loss_j += -(road + grade) * wheel_travel
+        ledger.damping_loss_j += damping
+        ledger.block_reaction_work_j += reaction
+
+    # ------------------------------------------------------------------------------------ read-out
+    def kinetic_energy(self) -> float:
+        x, inertia = self._x, self._inertia
+        return 0.5 * sum(inertia[b] * x[SPEED0 + b] ** 2 for b in range(N_BODIES))
+
+    def stored_energy(self) -> float:
+        """Kinetic energy of all bodies plus the energy in the three springs (J)."""
+        dt, x = self.drivetrain, self._x
+        return (self.kinetic_energy() + dt.input_shaft.energy(x[TWIST_IN]) + dt.output_shaft.energy(x[TWIST_OUT])
+                + dt.mount.energy(x[BLOCK_ANGLE]))
+
+    def link_torques(self) -> dict[str, float]:
+        """Torque each closed link carries now (locked clutch to its shaft, ground on the wheels)."""
+        mats = self.drivetrain.step_matrices(self._topology, self.step_s)
+        z = np.array(self._x + self._torques)
+        rows = mats.stacked[_CONSTRAINT0:mats.constraints_end] @ z
+        return dict(zip(mats.constraint_names, rows.tolist()))
+
+    def state(self) -> PlantState:
+        x, dt = self._x, self.drivetrain
+        links = self.link_torques()
+        self.ledger.stored_j = self.stored_energy()
+        t1 = links['clutch1'] if self.clutch1.locked else self._element['clutch1']
+        t2 = links['clutch2'] if self.clutch2.locked else self._element['clutch2']
+        output_torque = dt.output_shaft.torque(x[TWIST_OUT], x[_O], x[_W])
+        return PlantState(
+            time_s=self.time_s,
+            engine_speed_radps=x[_E], input_shaft_speed_radps=x[_I], hollow_shaft_speed_radps=x[_H],
+            solid_shaft_speed_radps=x[_S], output_speed_radps=x[_O], wheel_speed_radps=x[_W],
+            block_speed_radps=x[_M], block_angle_rad=x[BLOCK_ANGLE], input_shaft_twist_rad=x[TWIST_IN],
+            output_shaft_twist_rad=x[TWIST_OUT],
+            engine_torque_nm=self._element['engine'],
+            input_shaft_torque_nm=dt.input_shaft.torque(x[TWIST_IN], x[_E], x[_I]),
+            output_torque_nm=output_torque,
+            mount_torque_nm=dt.mount.torque(x[BLOCK_ANGLE], x[_M], 0.0),
+            clutch1_pressure_pa=self.clutch1.pressure_pa, clutch2_pressure_pa=self.clutch2.pressure_pa,
+            clutch1_slip_radps=x[_I] - x[_H], clutch2_slip_radps=x[_I] - x[_S],
+            clutch1_torque_nm=t1, clutch2_torque_nm=t2,
+            clutch1_state=int(self.clutch1.state), clutch2_state=int(self.clutch2.state),
+            odd_gear_engaged=self.selector.engaged_gear('odd'),
+            even_gear_engaged=self.selector.engaged_gear('even'),
+            sleeve_positions=tuple(s.position for s in self.selector.sleeves),
+            sleeve_phases=tuple(int(s.phase) for s in self.selector.sleeves),
+            vehicle_speed_mps=x[_W] * self._rd, vehicle_accel_mps2=self._accel, distance_m=self._distance,
+            tractive_force_n=output_torque / self._rd, wheels_held=self._wheels_held,
+            effective_throttle=self.engine.effective_throttle, fuel_cut=self.engine.fuel_cut,
+            engine_stalled=self.engine.stalled, energy=self.ledger,
+        )
+
+
+STATE_FIELDS = tuple(f.name for f in fields(PlantState) if f.name != 'energy')
