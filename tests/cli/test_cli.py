@@ -27,6 +27,22 @@ def test_console_script_is_installed():
     assert os.access(DCT_SIM, os.X_OK)
 
 
+def test_dct_sim_interpreter_imports_rclpy_from_a_clean_shell():
+    # As from a user's shell: no bootstrap marker, no library path. The venv's
+    # ros-wheels-bootstrapper has to set LD_LIBRARY_PATH itself.
+    shebang = DCT_SIM.read_text().splitlines()[0]
+    assert shebang.startswith('#!')
+    interpreter = shebang[2:].strip().split()[0]
+    env = dict(os.environ)
+    env.pop(harness.BOOTSTRAP_GUARD, None)
+    env.pop('LD_LIBRARY_PATH', None)
+    probe = 'import rclpy; rclpy.init(); rclpy.shutdown(); print("ok")'
+    result = subprocess.run([interpreter, '-c', probe], env=env, capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == 'ok'
+
+
 def test_help_lists_subcommands():
     result = subprocess.run([str(DCT_SIM), '--help'], capture_output=True, text=True,
                             timeout=60)

@@ -79,6 +79,21 @@ def test_ament_resource_marker_and_setup_cfg(name, folder):
     assert config['install']['install_scripts'] == '$base/lib/' + name
 
 
+@pytest.mark.parametrize('name, folder', sorted(PACKAGES.items()))
+def test_every_python_folder_is_a_regular_package(name, folder):
+    # setup.py uses find_packages(): a folder of modules without __init__.py is left
+    # out of colcon and pip (non-editable) installs, although it imports from the
+    # source tree as a namespace package.
+    module_root = REPO / folder / name
+    missing = []
+    for directory in sorted([module_root, *module_root.rglob('*')]):
+        if not directory.is_dir() or directory.name == '__pycache__':
+            continue
+        if any(directory.glob('*.py')) and not (directory / '__init__.py').is_file():
+            missing.append(str(directory.relative_to(REPO)))
+    assert missing == [], 'folders with Python modules but no __init__.py: %s' % missing
+
+
 def test_license_file_is_apache_2():
     text = (REPO / 'LICENSE').read_text()
     assert 'Apache License' in text and 'Version 2.0, January 2004' in text
