@@ -116,7 +116,7 @@ vehicle:
 integrator:
   # Fixed step of the exponential integrator (exact for the linear shaft, mount and inertia dynamics,
   # zero-order hold on engine, clutch, synchronizer and road-load torques); see the convergence test.
-  step_s: 0.005
+  step_s: 0.01
   # A step in which a slip reverses (clutch lock-up, synchronizer meshing, wheels coming to rest) is redone
   # in this many sub-steps, so the lock-up instant is found to step_s / lock_refinement.
   lock_refinement: 10

@@ -44,12 +44,24 @@ def state_integral(az: np.ndarray, h: float) -> np.ndarray:
 
 
 def quadratic_integral(az: np.ndarray, q: np.ndarray, h: float) -> np.ndarray:
-    """W with int_0^h z(t)' Q z(t) dt = z(0)' W z(0) (Q symmetric)."""
+    """W with int_0^h z(t)' Q z(t) dt = z(0)' W z(0) (Q symmetric).
+
+    Van Loan's block exponential holds expm(-Az' h), which for the stiff shaft poles (|lambda| h ~ 30 at
+    h = 10 ms) loses every digit; so W is formed on a step short enough for it to be exact and doubled
+    up, W(2t) = W(t) + expm(Az t)' W(t) expm(Az t).
+    """
     n = az.shape[0]
+    norm = np.linalg.norm(az, 1)
+    doublings = max(0, int(np.ceil(np.log2(max(norm * h, 1e-300) / 0.5))))
+    t = h / 2 ** doublings
     block = np.zeros((2 * n, 2 * n))
     block[:n, :n] = -az.T
     block[:n, n:] = q
     block[n:, n:] = az
-    e = expm(block * h)
-    w = e[n:, n:].T @ e[:n, n:]
+    e = expm(block * t)
+    phi = e[n:, n:]
+    w = phi.T @ e[:n, n:]
+    for _ in range(doublings):
+        w = w + phi.T @ w @ phi
+        phi = phi @ phi
     return 0.5 * (w + w.T)

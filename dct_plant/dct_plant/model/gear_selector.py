@@ -10,7 +10,7 @@ hardware cannot do at the same time (5 and R share SYN5R).
 from __future__ import annotations
 
 from .parameters import SynchronizerParameters
-from .synchronizer import NO_GEAR, REVERSE, Synchronizer
+from .synchronizer import NO_GEAR, REVERSE, SleevePhase, Synchronizer
 
 ODD_GEARS = (1, 3, 5)
 EVEN_GEARS = (2, 4, 6, REVERSE)
@@ -33,6 +33,8 @@ class GearSelector:
         self.sleeves = [Synchronizer(name, gears, params) for name, gears in SLEEVE_GEARS.items()]
         self._sleeve_of = {gear: sleeve for sleeve in self.sleeves for gear in sleeve.gears}
         self.refused_gear = NO_GEAR
+        self._targets = (NO_GEAR, NO_GEAR)
+        self._refresh()
 
     def reset(self, odd_gear: int = NO_GEAR, even_gear: int = NO_GEAR) -> None:
         for gear, shaft in ((odd_gear, 'odd'), (even_gear, 'even')):
@@ -44,10 +46,13 @@ class GearSelector:
             held = odd_gear if odd_gear in sleeve.gears else even_gear if even_gear in sleeve.gears else NO_GEAR
             sleeve.reset(held)
         self.refused_gear = NO_GEAR
+        self._targets = (odd_gear, even_gear)
+        self._refresh()
 
     def set_targets(self, odd_target: int, even_target: int) -> None:
         """Move the forks towards one target per shaft (NO_GEAR: neutral)."""
         self.refused_gear = NO_GEAR
+        self._targets = (odd_target, even_target)
         wanted = {}
         for target, shaft in ((odd_target, 'odd'), (even_target, 'even')):
             if target == NO_GEAR:
@@ -67,23 +72,44 @@ class GearSelector:
             if target != sleeve.gear and target != NO_GEAR and self._shaft_busy(shaft_of(target), sleeve):
                 target = NO_GEAR  # wait in neutral until the shaft's other sleeve is out
             sleeve.request(target)
+        self._refresh()
 
     def _shaft_busy(self, shaft: str, asking: Synchronizer) -> bool:
         return any(s is not asking and s.gear != NO_GEAR and shaft_of(s.gear) == shaft for s in self.sleeves)
 
     def advance(self, dt: float) -> None:
-        for sleeve in self.sleeves:
-            sleeve.advance(dt)
+        if self.moving:
+            holding = sum(1 for sleeve in self.sleeves if sleeve.gear != NO_GEAR)
+            for sleeve in self.sleeves:
+                sleeve.advance(dt)
+            if sum(1 for sleeve in self.sleeves if sleeve.gear != NO_GEAR) < holding:
+                self.set_targets(*self._targets)  # a sleeve reached neutral: one waiting may go now
+            else:
+                self._refresh()
 
-    def engaged_gear(self, shaft: str) -> int:
-        """The gear meshed on a shaft (a releasing sleeve still holds its gear), or NO_GEAR."""
-        for sleeve in self.sleeves:
-            if sleeve.engaged and shaft_of(sleeve.gear) == shaft:
-                return sleeve.gear
-        return NO_GEAR
+    def engage(self, shaft: str) -> None:
+        """The synchronizing sleeve of ``shaft`` meshes its gear."""
+        self.synchronizing[shaft].engage()
+        self._refresh()
 
-    def synchronizing(self, shaft: str) -> Synchronizer | None:
+    def _refresh(self) -> None:
+        """Recompute what the plant reads every step: meshed and synchronizing gear per shaft."""
+        self.engaged = {'odd': NO_GEAR, 'even': NO_GEAR}
+        self.synchronizing: dict[str, Synchronizer | None] = {'odd': None, 'even': None}
+        self.moving = False
         for sleeve in self.sleeves:
-            if sleeve.synchronizing and shaft_of(sleeve.gear) == shaft:
-                return sleeve
-        return None
+            if sleeve.gear == NO_GEAR:
+                continue
+            shaft = shaft_of(sleeve.gear)
+            if sleeve.engaged:
+                self.engaged[shaft] = sleeve.gear
+            elif sleeve.synchronizing:
+                self.synchronizing[shaft] = sleeve
+            self.moving = self.moving or sleeve.phase in (SleevePhase.TRAVELLING, SleevePhase.RELEASING)
+        self.positions = tuple(sleeve.position for sleeve in self.sleeves)
+        self.phases = tuple(int(sleeve.phase) for sleeve in self.sleeves)
+
+    @property
+    def targets(self) -> tuple[int, int]:
+        """The last (odd, even) target gears asked for."""
+        return self._targets

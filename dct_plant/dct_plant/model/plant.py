@@ -57,15 +57,19 @@ class PlantInputs:
     torque_reduction_nm: float = 0.0
     grade_rad: float = 0.0
 
-    def validate(self, params: PlantParameters) -> None:
-        """Raise ``InputError`` naming the first field that is not finite or out of its range."""
-        limits = {
+    @staticmethod
+    def limits(params: PlantParameters) -> dict[str, tuple[float, float]]:
+        """The range of each numeric input under a parameter set."""
+        return {
             'throttle': (0.0, 1.0), 'brake': (0.0, 1.0),
             'clutch1_pressure_pa': (0.0, params.clutch1.max_pressure_pa),
             'clutch2_pressure_pa': (0.0, params.clutch2.max_pressure_pa),
             'torque_reduction_nm': (0.0, MAX_TORQUE_REDUCTION_NM),
             'grade_rad': (-MAX_GRADE_RAD, MAX_GRADE_RAD),
         }
+
+    def validate(self, limits: dict[str, tuple[float, float]]) -> None:
+        """Raise ``InputError`` naming the first field that is not finite or out of its range."""
         for name, (low, high) in limits.items():
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -163,6 +167,7 @@ class DctPlant:
         self._cone_torque = p.synchronizer.cone_torque_nm
         self._final_drive = p.gearbox.final_drive_ratio
         self._inertia = self.drivetrain.inertia.tolist()
+        self._limits = PlantInputs.limits(p)
         self.inputs = PlantInputs()
         self.reset(initial or InitialConditions())
 
@@ -173,7 +178,7 @@ class DctPlant:
         self.clutch1.reset()
         self.clutch2.reset()
         self.selector.reset(initial.odd_gear, initial.even_gear)
-        self.inputs = PlantInputs(odd_gear_target=initial.odd_gear, even_gear_target=initial.even_gear)
+        self._take(PlantInputs(odd_gear_target=initial.odd_gear, even_gear_target=initial.even_gear), fresh=True)
         output = initial.speed_mps / self._rd
         hollow = dt.shaft_ratio(initial.odd_gear) * output if initial.odd_gear else 0.0
         solid = dt.shaft_ratio(initial.even_gear) * output if initial.even_gear else 0.0
@@ -207,9 +212,18 @@ class DctPlant:
 
     def set_inputs(self, inputs: PlantInputs) -> None:
         """Validate and take new inputs; on an error the previous inputs stay in force."""
-        inputs.validate(self.params)
+        inputs.validate(self._limits)
+        self._take(inputs)
+
+    def _take(self, inputs: PlantInputs, fresh: bool = False) -> None:
+        previous = self.inputs
         self.inputs = inputs
-        self.selector.set_targets(inputs.odd_gear_target, inputs.even_gear_target)
+        if (inputs.odd_gear_target, inputs.even_gear_target) != self.selector.targets:
+            self.selector.set_targets(inputs.odd_gear_target, inputs.even_gear_target)
+        if fresh or (inputs.brake, inputs.grade_rad) != (previous.brake, previous.grade_rad):
+            self._wheel_capacity = self.road.friction_capacity(inputs.brake, inputs.grade_rad)
+            self._rolling_share = self.road.rolling_torque_share(inputs.brake, inputs.grade_rad)
+            self._grade_torque = self.road.grade_torque(inputs.grade_rad)
 
     # ------------------------------------------------------------------------------------ stepping
     @property
@@ -222,14 +236,14 @@ class DctPlant:
             self._step(self.step_s, self._refinement)
 
     def _current_topology(self) -> Topology:
-        return Topology(self.selector.engaged_gear('odd'), self.selector.engaged_gear('even'),
+        return Topology(self.selector.engaged['odd'], self.selector.engaged['even'],
                         self.clutch1.locked, self.clutch2.locked, self._wheels_held)
 
     def _friction_torques(self, x: list[float], topology: Topology) -> tuple[float, float, float, float]:
         """Slipping clutch torques (to their shafts), wheel friction torque and its capacity."""
         t1 = 0.0 if topology.clutch1_locked else self.clutch1.slip_torque(x[_I] - x[_H])
         t2 = 0.0 if topology.clutch2_locked else self.clutch2.slip_torque(x[_I] - x[_S])
-        capacity = self.road.friction_capacity(self.inputs.brake, self.inputs.grade_rad)
+        capacity = self._wheel_capacity
         if topology.wheels_held:
             return t1, t2, 0.0, capacity
         direction = _sign(x[_W]) or self._wheel_direction
@@ -237,7 +251,7 @@ class DctPlant:
 
     def _cone(self, shaft_body: int, shaft: str, x: list[float]) -> tuple[float, float, float]:
         """Synchronizer cone torque in the layshaft frame, its gear ratio, and the slip it acts on."""
-        sleeve = self.selector.synchronizing(shaft)
+        sleeve = self.selector.synchronizing[shaft]
         if sleeve is None:
             return 0.0, 1.0, 0.0
         ratio = self.drivetrain.gear_ratio[sleeve.gear]
@@ -253,7 +267,7 @@ class DctPlant:
         self.clutch2.apply_pressure(inputs.clutch2_pressure_pa, h)
         topology = self._topology
         engine_torque = self.engine.torque(inputs.throttle, x[_E], inputs.torque_reduction_nm)
-        road = self.road.aero_and_grade_torque(x[_W] * self._rd, inputs.grade_rad)
+        road = self.road.aero_torque(x[_W] * self._rd) + self._grade_torque
         cone_odd, ratio_odd, slip_odd = self._cone(_H, 'odd', x)
         cone_even, ratio_even, slip_even = self._cone(_S, 'even', x)
         base = [engine_torque, 0.0, -cone_odd / ratio_odd, -cone_even / ratio_even,
@@ -327,7 +341,7 @@ class DctPlant:
             if before * (x[_I] - x[shaft]) <= 0.0:
                 closing.append(clutch.name)
         for shaft, body, slip_before in (('odd', _H, slip_odd), ('even', _S, slip_even)):
-            sleeve = self.selector.synchronizing(shaft)
+            sleeve = self.selector.synchronizing[shaft]
             if sleeve is not None:
                 slip_after = x[body] / self.drivetrain.gear_ratio[sleeve.gear] - self._final_drive * x[_O]
                 if slip_before * slip_after <= 0.0:
@@ -348,12 +362,12 @@ class DctPlant:
             self._impact(f'{link}_loss_j')
         elif link == 'wheels':
             self._wheels_held = True
-            share = self.road.rolling_torque_share(self.inputs.brake, self.inputs.grade_rad)
+            share = self._rolling_share
             lost = self._impact(None)
             self.ledger.rolling_loss_j += share * lost
             self.ledger.brake_loss_j += (1.0 - share) * lost
         else:
-            self.selector.synchronizing(link).engage()
+            self.selector.engage(link)
             self._impact('synchronizer_loss_j')
 
     def _impact(self, loss_field: str | None) -> float:
@@ -383,20 +397,20 @@ class DctPlant:
                 ledger.synchronizer_loss_j += cone * (w[body] / ratio - fd * w[OUTPUT])
         wheel_travel = w[WHEELS]
         if t_wheel:
-            share = self.road.rolling_torque_share(self.inputs.brake, self.inputs.grade_rad)
+            share = self._rolling_share
             lost = -t_wheel * wheel_travel
             ledger.rolling_loss_j += share * lost
             ledger.brake_loss_j += (1.0 - share) * lost
-        grade = self.road.weight_n * math.sin(self.inputs.grade_rad) * self._rd
-        ledger.grade_potential_j += grade * wheel_travel
-        ledger.aero_loss_j += -(road + grade) * wheel_travel
+        ledger.grade_potential_j -= self._grade_torque * wheel_travel
+        ledger.aero_loss_j -= (road - self._grade_torque) * wheel_travel
         ledger.damping_loss_j += damping
         ledger.block_reaction_work_j += reaction
 
     # ------------------------------------------------------------------------------------ read-out
     def kinetic_energy(self) -> float:
-        x, inertia = self._x, self._inertia
-        return 0.5 * sum(inertia[b] * x[SPEED0 + b] ** 2 for b in range(N_BODIES))
+        x, i = self._x, self._inertia
+        return 0.5 * (i[0] * x[_E] * x[_E] + i[1] * x[_I] * x[_I] + i[2] * x[_H] * x[_H] + i[3] * x[_S] * x[_S]
+                      + i[4] * x[_O] * x[_O] + i[5] * x[_W] * x[_W] + i[6] * x[_M] * x[_M])
 
     def stored_energy(self) -> float:
         """Kinetic energy of all bodies plus the energy in the three springs (J)."""
@@ -432,10 +446,9 @@ class DctPlant:
             clutch1_slip_radps=x[_I] - x[_H], clutch2_slip_radps=x[_I] - x[_S],
             clutch1_torque_nm=t1, clutch2_torque_nm=t2,
             clutch1_state=int(self.clutch1.state), clutch2_state=int(self.clutch2.state),
-            odd_gear_engaged=self.selector.engaged_gear('odd'),
-            even_gear_engaged=self.selector.engaged_gear('even'),
-            sleeve_positions=tuple(s.position for s in self.selector.sleeves),
-            sleeve_phases=tuple(int(s.phase) for s in self.selector.sleeves),
+            odd_gear_engaged=self.selector.engaged['odd'],
+            even_gear_engaged=self.selector.engaged['even'],
+            sleeve_positions=self.selector.positions, sleeve_phases=self.selector.phases,
             vehicle_speed_mps=x[_W] * self._rd, vehicle_accel_mps2=self._accel, distance_m=self._distance,
             tractive_force_n=output_torque / self._rd, wheels_held=self._wheels_held,
             effective_throttle=self.engine.effective_throttle, fuel_cut=self.engine.fuel_cut,

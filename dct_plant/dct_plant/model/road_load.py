@@ -21,11 +21,14 @@ class RoadLoad:
         self.params = params
         self.weight_n = params.mass_kg * params.gravity_mps2
 
-    def aero_and_grade_torque(self, speed_mps: float, grade_rad: float) -> float:
-        """Wheel torque of air drag and grade, positive forward (so normally negative)."""
+    def aero_torque(self, speed_mps: float) -> float:
+        """Wheel torque of air drag, against the direction of travel."""
         p = self.params
-        drag = p.drag_coefficient_n_per_mps2 * speed_mps * abs(speed_mps)
-        return -(drag + self.weight_n * math.sin(grade_rad)) * p.rolling_radius_m
+        return -p.drag_coefficient_n_per_mps2 * speed_mps * abs(speed_mps) * p.rolling_radius_m
+
+    def grade_torque(self, grade_rad: float) -> float:
+        """Wheel torque of the weight's component along the road, positive forward (uphill is negative)."""
+        return -self.weight_n * math.sin(grade_rad) * self.params.rolling_radius_m
 
     def friction_capacity(self, brake: float, grade_rad: float) -> float:
         """Rolling resistance plus brake torque, the most the ground and brakes hold against (N m)."""
