@@ -205,7 +205,6 @@ class DctPlant:
         self._distance = 0.0
         self._accel = 0.0
         self._torques = [0.0] * N_BODIES
-        self._element = {'engine': 0.0, 'clutch1': 0.0, 'clutch2': 0.0}
         self.ledger = EnergyLedger()
         self.ledger.initial_stored_j = self.ledger.stored_j = self.stored_energy()
         self._topology = self._current_topology()
@@ -231,8 +230,11 @@ class DctPlant:
         return self._ticks * self.step_s / self._refinement
 
     def advance(self, duration_s: float) -> None:
-        """Advance by ``duration_s`` (rounded to whole steps)."""
-        for _ in range(max(1, round(duration_s / self.step_s))):
+        """Advance by ``duration_s``, a whole number of physics steps."""
+        steps = round(duration_s / self.step_s)
+        if steps < 1 or abs(steps * self.step_s - duration_s) > 1e-9 * max(duration_s, 1.0):
+            raise ValueError(f'duration_s: value {duration_s!r} is not a whole number of {self.step_s} s steps')
+        for _ in range(steps):
             self._step(self.step_s, self._refinement)
 
     def _current_topology(self) -> Topology:
@@ -306,7 +308,6 @@ class DctPlant:
         self._accel = (x_new[_W] - x[_W]) * self._rd / h
         self._distance += speed_integral[WHEELS] * self._rd
         self._torques = tau
-        self._element['engine'], self._element['clutch1'], self._element['clutch2'] = engine_torque, t1, t2
         self._x = x_new
         for link in closing:
             self._close(link)
@@ -429,8 +430,11 @@ class DctPlant:
         x, dt = self._x, self.drivetrain
         links = self.link_torques()
         self.ledger.stored_j = self.stored_energy()
-        t1 = links['clutch1'] if self.clutch1.locked else self._element['clutch1']
-        t2 = links['clutch2'] if self.clutch2.locked else self._element['clutch2']
+        slip1, slip2 = x[_I] - x[_H], x[_I] - x[_S]
+        t1 = links['clutch1'] if self.clutch1.locked else self.clutch1.slip_torque(slip1)
+        t2 = links['clutch2'] if self.clutch2.locked else self.clutch2.slip_torque(slip2)
+        inputs = self.inputs
+        engine_torque = self.engine.torque(inputs.throttle, x[_E], inputs.torque_reduction_nm)
         output_torque = dt.output_shaft.torque(x[TWIST_OUT], x[_O], x[_W])
         return PlantState(
             time_s=self.time_s,
@@ -438,12 +442,12 @@ class DctPlant:
             solid_shaft_speed_radps=x[_S], output_speed_radps=x[_O], wheel_speed_radps=x[_W],
             block_speed_radps=x[_M], block_angle_rad=x[BLOCK_ANGLE], input_shaft_twist_rad=x[TWIST_IN],
             output_shaft_twist_rad=x[TWIST_OUT],
-            engine_torque_nm=self._element['engine'],
+            engine_torque_nm=engine_torque,
             input_shaft_torque_nm=dt.input_shaft.torque(x[TWIST_IN], x[_E], x[_I]),
             output_torque_nm=output_torque,
             mount_torque_nm=dt.mount.torque(x[BLOCK_ANGLE], x[_M], 0.0),
             clutch1_pressure_pa=self.clutch1.pressure_pa, clutch2_pressure_pa=self.clutch2.pressure_pa,
-            clutch1_slip_radps=x[_I] - x[_H], clutch2_slip_radps=x[_I] - x[_S],
+            clutch1_slip_radps=slip1, clutch2_slip_radps=slip2,
             clutch1_torque_nm=t1, clutch2_torque_nm=t2,
             clutch1_state=int(self.clutch1.state), clutch2_state=int(self.clutch2.state),
             odd_gear_engaged=self.selector.engaged['odd'],
