@@ -67,8 +67,9 @@ class StepMatrices:
     """Everything one step of length h in one topology needs, as one stacked matrix acting on z = [x; u].
 
     Rows of ``stacked @ z``: [0:10] next state, [10:17] integral of each body speed over the step,
-    [17:17+nc] constraint torques at the start of the step, then 17 rows of W_damping @ z and 17 of
-    W_reaction @ z (dot with z for the damper heat and the block's reaction work over the step).
+    [17:17+nc] constraint torques at the start of the step, [17+nc:17+2nc] the same at the end of the
+    step (same held torques), then 17 rows of W_damping @ z and 17 of W_reaction @ z (dot with z for the
+    damper heat and the block's reaction work over the step).
     """
 
     stacked: np.ndarray
@@ -78,6 +79,10 @@ class StepMatrices:
     @property
     def constraints_end(self) -> int:
         return N_STATE + N_BODIES + len(self.constraint_names)
+
+    @property
+    def quadratics_start(self) -> int:
+        return N_STATE + N_BODIES + 2 * len(self.constraint_names)
 
 
 class Drivetrain:
@@ -199,8 +204,10 @@ class Drivetrain:
         block_speed = np.zeros(nz)
         block_speed[SPEED0 + BLOCK] = 1.0
         reaction_q = 0.5 * (np.outer(output_torque_row, block_speed) + np.outer(block_speed, output_torque_row))
+        z_at_end = np.vstack([transition, np.hstack([np.zeros((N_BODIES, N_STATE)), np.eye(N_BODIES)])])
+        lam_end = lam @ z_at_end
         stacked = np.vstack([
-            transition, speed_integral, lam,
+            transition, speed_integral, lam, lam_end,
             ei.quadratic_integral(az, damping_q, h), ei.quadratic_integral(az, reaction_q, h),
         ])
         projection = np.eye(N_STATE)

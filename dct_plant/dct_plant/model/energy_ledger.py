@@ -14,6 +14,7 @@ engine's positive work.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import asdict, dataclass
 
 
@@ -48,6 +49,12 @@ class EnergyLedger:
         """|residual| over the engine's positive work (0 when the engine did no work)."""
         scale = self.engine_positive_work_j
         return abs(self.residual_j) / scale if scale > 0.0 else 0.0
+
+    def snapshot(self, stored_j: float) -> 'EnergyLedger':
+        """A copy with the present stored energy, which later steps leave alone."""
+        taken = copy.copy(self)
+        taken.stored_j = stored_j
+        return taken
 
     def as_dict(self) -> dict[str, float]:
         report = asdict(self)

@@ -46,7 +46,9 @@ class Engine:
 
     def map_torque(self, throttle: float, speed_radps: float) -> float:
         """Eq (1): the steady torque at a throttle opening 0..1 and an engine speed."""
-        drag = self.drag_torque(speed_radps)
+        return self._map_torque(throttle, speed_radps, self.drag_torque(speed_radps))
+
+    def _map_torque(self, throttle: float, speed_radps: float, drag: float) -> float:
         if speed_radps <= 0.0:
             return drag
         return drag + self._progression(throttle) * (self._full_load(speed_radps) - drag)
@@ -62,7 +64,7 @@ class Engine:
         drag = self.drag_torque(speed_radps)
         if self.fuel_cut:
             return drag
-        return max(self.map_torque(self.effective_throttle, speed_radps) - reduction_nm, drag)
+        return max(self._map_torque(self.effective_throttle, speed_radps, drag) - reduction_nm, drag)
 
     def update(self, speed_radps: float, dt: float) -> None:
         """Advance the governor integral and the fuel-cut and stall latches over a step of ``dt``."""

@@ -83,7 +83,7 @@ class PlantInputs:
                 raise InputError(f'{name}: value {value!r} is not one of {allowed}')
 
 
-@dataclass
+@dataclass(slots=True)
 class PlantState:
     """One sample of the plant, SI units. Speeds are of each body in its own frame (rad/s)."""
 
@@ -205,6 +205,7 @@ class DctPlant:
         self._distance = 0.0
         self._accel = 0.0
         self._torques = [0.0] * N_BODIES
+        self._links_at_end = (None, [])
         self.ledger = EnergyLedger()
         self.ledger.initial_stored_j = self.ledger.stored_j = self.stored_energy()
         self._topology = self._current_topology()
@@ -300,8 +301,9 @@ class DctPlant:
                 self._step(h / ticks, 1)
             return
         end = mats.constraints_end
-        damping = float(z @ out_array[end:end + _Z])
-        reaction = float(z @ out_array[end + _Z:end + 2 * _Z])
+        quadratics = mats.quadratics_start
+        damping, reaction = (out_array[quadratics:quadratics + 2 * _Z].reshape(2, _Z) @ z).tolist()
+        self._links_at_end = (topology, out[end:quadratics])
         speed_integral = out[_INTEGRAL0:_INTEGRAL0 + N_BODIES]
         self._book(engine_torque, t1, t2, t_wheel, road, (cone_odd, ratio_odd), (cone_even, ratio_even),
                    speed_integral, damping, reaction)
@@ -312,8 +314,10 @@ class DctPlant:
         for link in closing:
             self._close(link)
         self.engine.update(self._x[_E], h)
+        forks_moving = self.selector.moving
         self.selector.advance(h)
-        self._topology = self._current_topology()
+        if closing or forks_moving:
+            self._topology = self._current_topology()
         self._ticks += ticks
 
     def _break_away(self, link_torques: list[float], names: tuple[str, ...],
@@ -422,14 +426,15 @@ class DctPlant:
     def link_torques(self) -> dict[str, float]:
         """Torque each closed link carries now (locked clutch to its shaft, ground on the wheels)."""
         mats = self.drivetrain.step_matrices(self._topology, self.step_s)
-        z = np.array(self._x + self._torques)
-        rows = mats.stacked[_CONSTRAINT0:mats.constraints_end] @ z
-        return dict(zip(mats.constraint_names, rows.tolist()))
+        topology, torques = self._links_at_end
+        if topology != self._topology:   # a link closed at the end of the step: evaluate afresh
+            z = np.array(self._x + self._torques)
+            torques = (mats.stacked[_CONSTRAINT0:mats.constraints_end] @ z).tolist()
+        return dict(zip(mats.constraint_names, torques))
 
     def state(self) -> PlantState:
         x, dt = self._x, self.drivetrain
         links = self.link_torques()
-        self.ledger.stored_j = self.stored_energy()
         slip1, slip2 = x[_I] - x[_H], x[_I] - x[_S]
         t1 = links['clutch1'] if self.clutch1.locked else self.clutch1.slip_torque(slip1)
         t2 = links['clutch2'] if self.clutch2.locked else self.clutch2.slip_torque(slip2)
@@ -456,7 +461,7 @@ class DctPlant:
             vehicle_speed_mps=x[_W] * self._rd, vehicle_accel_mps2=self._accel, distance_m=self._distance,
             tractive_force_n=output_torque / self._rd, wheels_held=self._wheels_held,
             effective_throttle=self.engine.effective_throttle, fuel_cut=self.engine.fuel_cut,
-            engine_stalled=self.engine.stalled, energy=self.ledger,
+            engine_stalled=self.engine.stalled, energy=self.ledger.snapshot(self.stored_energy()),
         )
 
 
