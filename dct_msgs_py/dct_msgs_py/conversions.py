@@ -1,0 +1,416 @@
+"""Conversions between the cores' dataclasses and the common_interfaces messages of the contract.
+
+Pure functions, no node, no I/O. The row layout is :mod:`dct_msgs_py.rows`.
+
+* ``PlantState`` <-> ``sensor_msgs/JointState``: :func:`plant_state_to_joint_state`,
+  :func:`joint_state_to_plant_state` (every field, including the energy ledger, comes back exactly).
+* :class:`Pedals` <-> ``sensor_msgs/Joy``: :func:`pedals_to_joy`, :func:`joy_to_pedals` (axes are
+  float32 on the wire: a value comes back exactly when it is a float32, e.g. 0.25, else rounded to one).
+* :class:`TcuCommand` <-> ``sensor_msgs/JointState``: :func:`tcu_command_to_joint_state`,
+  :func:`joint_state_to_tcu_command`.
+* :func:`plant_inputs` merges pedals and a TCU command into the plant core's ``PlantInputs``.
+
+Decoders raise ``ValueError`` naming the row (or axis/button) and the value for a missing row, a
+duplicated row, an array of the wrong length, a NaN or infinity, or a non-integer where an integer code
+is expected. Ranges (throttle 0..1, pressures 0..max, known gears) are the plant core's to check
+(``PlantInputs.validate``), since the limits are its parameters.
+
+The plant-state decoder and :func:`plant_inputs` import ``dct_plant.model`` when first used (the plant
+package depends on this one, so this one cannot declare the reverse dependency; the encoders need only
+the attribute names and work on any object that has them).
+
+Hot path: the encoders fill a message passed in (``msg=...``) so a node can reuse one message object,
+keep the row-name list when it is already right, and build each array with one ``array('d', map(...))``
+over index tables computed at import.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from array import array
+from dataclasses import dataclass
+from operator import attrgetter
+
+from . import rows as R
+
+NS_PER_S = 1_000_000_000
+
+
+# ----------------------------------------------------------------------------------- time
+def stamp_to_ns(stamp) -> int:
+    """``builtin_interfaces/Time`` -> integer nanoseconds."""
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def set_stamp(stamp, ns: int) -> None:
+    """Write integer nanoseconds into a ``builtin_interfaces/Time`` in place."""
+    stamp.sec, stamp.nanosec = divmod(ns, NS_PER_S)
+
+
+def seconds_to_ns(seconds: float) -> int:
+    return round(seconds * NS_PER_S)
+
+
+def ns_to_seconds(ns: int) -> float:
+    return ns / NS_PER_S
+
+
+def clock_message(ns: int, msg=None):
+    """A ``rosgraph_msgs/Clock`` at ``ns`` (fills ``msg`` when given)."""
+    if msg is None:
+        from rosgraph_msgs.msg import Clock
+        msg = Clock()
+    set_stamp(msg.clock, ns)
+    return msg
+
+
+# ------------------------------------------------------------------------------ dataclasses
+@dataclass
+class Pedals:
+    """The driver's inputs (and the road grade) of one step, as carried by ``/dct/driver/pedals``."""
+
+    throttle: float = 0.0
+    brake: float = 0.0
+    grade_rad: float = 0.0
+    selector: str = 'N'           # one of rows.SELECTOR_POSITIONS: P R N D M
+    paddle_up: bool = False       # held (level); the TCU acts on the rising edge
+    paddle_down: bool = False
+
+
+@dataclass
+class TcuCommand:
+    """The TCU's outputs of one step, as carried by ``/dct/tcu/command``."""
+
+    clutch1_pressure_pa: float = 0.0
+    clutch2_pressure_pa: float = 0.0
+    odd_gear_target: int = 0      # 0 neutral, 1, 3, 5
+    even_gear_target: int = 0     # 0 neutral, 2, 4, 6, -1 reverse
+    torque_reduction_nm: float = 0.0
+
+
+# ----------------------------------------------------------------------------- helpers
+def _bad_number(label: str, value) -> ValueError:
+    return ValueError(f'{label}: expected a finite number, got {value!r}')
+
+
+def _as_int(value: float, label: str) -> int:
+    number = int(value)
+    if number != value:
+        raise ValueError(f'{label}: expected a whole number (integer code), got {value!r}')
+    return number
+
+
+def _as_bool(value: float, label: str) -> bool:
+    if value == 1.0:
+        return True
+    if value == 0.0:
+        return False
+    raise ValueError(f'{label}: expected 0 or 1, got {value!r}')
+
+
+def _check_finite(values, labels) -> None:
+    """Raise naming the first non-finite value; one ``sum`` on the good path."""
+    total = sum(values)
+    if total - total == 0.0:
+        return
+    for value, label in zip(values, labels):
+        if not math.isfinite(value):
+            raise _bad_number(label, value)
+    # Only an overflow of the sum itself: every value is finite.
+
+
+def _row_indices(names, expected: tuple, expected_list: list, what: str) -> list:
+    """Index in ``names`` of each expected row; identity when the message has exactly our layout."""
+    if names == expected_list:
+        return _IDENTITY[: len(expected)]
+    where = {}
+    for i, name in enumerate(names):
+        if name in where:
+            raise ValueError(f'{what}: row {name!r} appears twice (at {where[name]} and {i})')
+        where[name] = i
+    indices = []
+    for row in expected:
+        try:
+            indices.append(where[row])
+        except KeyError:
+            raise ValueError(f'{what}: missing row {row!r} (rows: {list(names)!r})') from None
+    return indices
+
+
+_IDENTITY = list(range(256))
+
+
+def _slot_arrays(msg, what: str, optional=()):
+    n = len(msg.name)
+    arrays = (msg.position, msg.velocity, msg.effort)
+    for slot, values in enumerate(arrays):
+        if len(values) != n and not (slot in optional and len(values) == 0):
+            allowed = f'{n} (or 0)' if slot in optional else f'{n}'
+            raise ValueError(f'{what}: {R.SLOT_NAMES[slot]} has {len(values)} values for {n} names; '
+                             f'expected {allowed}')
+    return arrays
+
+
+def _set_names(msg, names_list: list) -> None:
+    if msg.name != names_list:
+        msg.name = list(names_list)
+
+
+# ------------------------------------------------------------------ plant state: encoder
+def _build_state_encoder():
+    scalar = []          # attribute paths read with one attrgetter, in first-use order
+    tuples = {'sleeve_positions': len(R.SLEEVES), 'sleeve_phases': len(R.SLEEVES)}
+    tuple_base = {}
+    for _row, *slot_fields in R.PLANT_STATE_LAYOUT:
+        for path in slot_fields:
+            if path is not None and '[' not in path and path not in scalar:
+                scalar.append(path)
+    base = len(scalar)
+    for name, length in tuples.items():
+        tuple_base[name] = base
+        base += length
+    zero = -1            # the 0.0 appended at the end of the source vector
+
+    def source_index(path):
+        if path is None:
+            return zero
+        if '[' in path:
+            name, index = path[:-1].split('[')
+            return tuple_base[name] + int(index)
+        return scalar.index(path)
+
+    slots = tuple([source_index(entry[1 + slot]) for entry in R.PLANT_STATE_LAYOUT] for slot in range(3))
+    return attrgetter(*scalar), slots
+
+
+_STATE_GETTER, (_STATE_POSITION_SRC, _STATE_VELOCITY_SRC, _STATE_EFFORT_SRC) = _build_state_encoder()
+_STATE_ROWS_LIST = list(R.PLANT_STATE_ROWS)
+_N_SLEEVES = len(R.SLEEVES)
+
+
+def plant_state_to_joint_state(state, stamp_ns: int, msg=None):
+    """PlantState -> ``sensor_msgs/JointState`` stamped ``stamp_ns`` (fills ``msg`` when given)."""
+    if msg is None:
+        from sensor_msgs.msg import JointState
+        msg = JointState()
+    positions, phases = state.sleeve_positions, state.sleeve_phases
+    if len(positions) != _N_SLEEVES or len(phases) != _N_SLEEVES:
+        raise ValueError(f'plant state: expected {_N_SLEEVES} sleeves {R.SLEEVES}, got positions '
+                         f'{positions!r} and phases {phases!r}')
+    source = [*_STATE_GETTER(state), *positions, *phases, 0.0]
+    get = source.__getitem__
+    _set_names(msg, _STATE_ROWS_LIST)
+    msg.position = array('d', map(get, _STATE_POSITION_SRC))
+    msg.velocity = array('d', map(get, _STATE_VELOCITY_SRC))
+    msg.effort = array('d', map(get, _STATE_EFFORT_SRC))
+    set_stamp(msg.header.stamp, stamp_ns)
+    return msg
+
+
+# ------------------------------------------------------------------ plant state: decoder
+_FLOAT, _INT, _BOOL, _FLOAT_TUPLE, _INT_TUPLE, _LEDGER = range(6)
+_state_decoder_cache = []
+
+
+def _where_is(path: str):
+    """(layout row number, slot) of a PlantState attribute path."""
+    for number, (_row, *slot_fields) in enumerate(R.PLANT_STATE_LAYOUT):
+        for slot, candidate in enumerate(slot_fields):
+            if candidate == path:
+                return number, slot
+    return None
+
+
+def carried_state_fields() -> set:
+    """The PlantState fields (top level) that the layout carries, 'energy' included."""
+    carried = set()
+    for _row, *slot_fields in R.PLANT_STATE_LAYOUT:
+        for path in slot_fields:
+            if path is not None:
+                carried.add(path.split('[')[0].split('.')[0])
+    return carried
+
+
+def _build_state_decoder():
+    """Decode plan in PlantState field order; checks the layout against the core's dataclasses."""
+    from dct_plant.model.energy_ledger import EnergyLedger
+    from dct_plant.model.plant import PlantState
+
+    state_fields = [f.name for f in dataclasses.fields(PlantState)]
+    missing = [f for f in state_fields if f not in carried_state_fields()]
+    extra = sorted(carried_state_fields() - set(state_fields))
+    ledger_fields = [f.name for f in dataclasses.fields(EnergyLedger)]
+    if missing or extra or ledger_fields != list(R.ENERGY_FIELDS):
+        raise RuntimeError(
+            'dct_msgs_py.rows.PLANT_STATE_LAYOUT does not match dct_plant: PlantState fields without a row '
+            f'{missing}, rows for unknown fields {extra}, EnergyLedger fields {ledger_fields} vs '
+            f'rows.ENERGY_FIELDS {list(R.ENERGY_FIELDS)}')
+    plan = []            # (kind, count, field name)
+    sources = []         # (slot, layout row number, label) per value, in plan order
+    for name in state_fields:
+        if name == 'energy':
+            paths = [f'energy.{f}' for f in ledger_fields]
+            kind = _LEDGER
+        elif name in ('sleeve_positions', 'sleeve_phases'):
+            paths = [f'{name}[{i}]' for i in range(_N_SLEEVES)]
+            kind = _INT_TUPLE if name in R.INTEGER_STATE_FIELDS else _FLOAT_TUPLE
+        else:
+            paths = [name]
+            kind = _INT if name in R.INTEGER_STATE_FIELDS else _BOOL if name in R.BOOLEAN_STATE_FIELDS else _FLOAT
+        for path in paths:
+            number, slot = _where_is(path)
+            label = f'plant state: row {R.PLANT_STATE_ROWS[number]!r} {R.SLOT_NAMES[slot]} ({path})'
+            sources.append((slot, number, label))
+        plan.append((kind, len(paths), name))
+    labels = [label for _slot, _number, label in sources]
+    return PlantState, EnergyLedger, plan, sources, labels
+
+
+def joint_state_to_plant_state(msg):
+    """``sensor_msgs/JointState`` of ``/dct/plant/state`` -> PlantState (ValueError naming a bad row)."""
+    if not _state_decoder_cache:
+        _state_decoder_cache.append(_build_state_decoder())
+    state_cls, ledger_cls, plan, sources, labels = _state_decoder_cache[0]
+    indices = _row_indices(msg.name, R.PLANT_STATE_ROWS, _STATE_ROWS_LIST, 'plant state')
+    arrays = _slot_arrays(msg, 'plant state')
+    values = [arrays[slot][indices[number]] for slot, number, _label in sources]
+    _check_finite(values, labels)
+    args = []
+    at = 0
+    for kind, count, _name in plan:
+        if kind == _FLOAT:
+            args.append(values[at])
+        elif kind == _INT:
+            args.append(_as_int(values[at], labels[at]))
+        elif kind == _BOOL:
+            args.append(_as_bool(values[at], labels[at]))
+        elif kind == _FLOAT_TUPLE:
+            args.append(tuple(values[at:at + count]))
+        elif kind == _INT_TUPLE:
+            args.append(tuple(_as_int(values[i], labels[i]) for i in range(at, at + count)))
+        else:
+            args.append(ledger_cls(*values[at:at + count]))
+        at += count
+    return state_cls(*args)
+
+
+# ------------------------------------------------------------------------- TCU command
+_COMMAND_ROWS_LIST = list(R.TCU_COMMAND_ROWS)
+_N_COMMAND = len(R.TCU_COMMAND_ROWS)
+_COMMAND_ZEROS = array('d', [0.0] * _N_COMMAND)
+_COMMAND_LABELS = tuple(f'TCU command: row {row!r} {R.SLOT_NAMES[slot]} ({field})'
+                        for row, slot, field in R.TCU_COMMAND_LAYOUT)
+
+
+def tcu_command_to_joint_state(command: TcuCommand, stamp_ns: int, msg=None):
+    """TcuCommand -> ``sensor_msgs/JointState`` stamped ``stamp_ns`` (the state it answers)."""
+    if msg is None:
+        from sensor_msgs.msg import JointState
+        msg = JointState()
+    _set_names(msg, _COMMAND_ROWS_LIST)
+    msg.position = array('d', (0.0, 0.0, command.odd_gear_target, command.even_gear_target, 0.0))
+    msg.velocity = array('d', _COMMAND_ZEROS)
+    msg.effort = array('d', (command.clutch1_pressure_pa, command.clutch2_pressure_pa, 0.0, 0.0,
+                             command.torque_reduction_nm))
+    set_stamp(msg.header.stamp, stamp_ns)
+    return msg
+
+
+def joint_state_to_tcu_command(msg) -> TcuCommand:
+    """``sensor_msgs/JointState`` of ``/dct/tcu/command`` -> TcuCommand (ValueError naming a bad row)."""
+    i1, i2, iodd, ieven, ired = _row_indices(msg.name, R.TCU_COMMAND_ROWS, _COMMAND_ROWS_LIST, 'TCU command')
+    position, _velocity, effort = _slot_arrays(msg, 'TCU command', optional=(R.VELOCITY,))
+    values = (effort[i1], effort[i2], position[iodd], position[ieven], effort[ired])
+    _check_finite(values, _COMMAND_LABELS)
+    return TcuCommand(values[0], values[1], _as_int(values[2], _COMMAND_LABELS[2]),
+                      _as_int(values[3], _COMMAND_LABELS[3]), values[4])
+
+
+# ------------------------------------------------------------------------------- pedals
+_N_AXES = len(R.PEDAL_AXES)
+_N_BUTTONS = len(R.PEDAL_BUTTONS)
+_N_SELECTOR = len(R.SELECTOR_POSITIONS)
+_AXIS_LABELS = tuple(f'pedals: axes[{i}] ({name})' for i, name in enumerate(R.PEDAL_AXES))
+_SELECTOR_BUTTONS = {position: tuple(int(i == j) for j in range(_N_SELECTOR))
+                     for i, position in enumerate(R.SELECTOR_POSITIONS)}
+_SELECTOR_OF_BUTTONS = {buttons: position for position, buttons in _SELECTOR_BUTTONS.items()}
+
+
+def pedals_to_joy(pedals: Pedals, stamp_ns: int, msg=None):
+    """Pedals -> ``sensor_msgs/Joy`` stamped ``stamp_ns`` (the state it answers)."""
+    try:
+        selector = _SELECTOR_BUTTONS[pedals.selector]
+    except (KeyError, TypeError):
+        raise ValueError(f'pedals: selector {pedals.selector!r} is not one of {R.SELECTOR_POSITIONS}') from None
+    if msg is None:
+        from sensor_msgs.msg import Joy
+        msg = Joy()
+    msg.axes = array('f', (pedals.throttle, pedals.brake, pedals.grade_rad))
+    msg.buttons = array('i', (*selector, int(bool(pedals.paddle_up)), int(bool(pedals.paddle_down))))
+    set_stamp(msg.header.stamp, stamp_ns)
+    return msg
+
+
+def joy_to_pedals(msg) -> Pedals:
+    """``sensor_msgs/Joy`` of ``/dct/driver/pedals`` -> Pedals (ValueError naming a bad axis/button)."""
+    axes, buttons = msg.axes, msg.buttons
+    if len(axes) != _N_AXES:
+        raise ValueError(f'pedals: expected {_N_AXES} axes {R.PEDAL_AXES}, got {len(axes)}: {list(axes)!r}')
+    if len(buttons) != _N_BUTTONS:
+        raise ValueError(f'pedals: expected {_N_BUTTONS} buttons {R.PEDAL_BUTTONS}, got {len(buttons)}: '
+                         f'{list(buttons)!r}')
+    throttle, brake, grade = axes
+    _check_finite((throttle, brake, grade), _AXIS_LABELS)
+    selector = _SELECTOR_OF_BUTTONS.get(tuple(buttons[:_N_SELECTOR]))
+    if selector is None:
+        raise ValueError(f'pedals: buttons[0:5] (selector {" ".join(R.SELECTOR_POSITIONS)}) must have exactly '
+                         f'one 1 and the rest 0, got {list(buttons[:_N_SELECTOR])!r}')
+    up, down = buttons[R.BUTTON_PADDLE_UP], buttons[R.BUTTON_PADDLE_DOWN]
+    for index, value in ((R.BUTTON_PADDLE_UP, up), (R.BUTTON_PADDLE_DOWN, down)):
+        if value not in (0, 1):
+            raise ValueError(f'pedals: buttons[{index}] ({R.PEDAL_BUTTONS[index]}): expected 0 or 1, got {value!r}')
+    return Pedals(throttle, brake, grade, selector, up == 1, down == 1)
+
+
+# ------------------------------------------------------------------------------- merging
+_plant_inputs_cls = []
+
+
+def plant_inputs(pedals: Pedals, command: TcuCommand):
+    """The plant core's ``PlantInputs`` from the pedals and the TCU command of one step (not validated)."""
+    if not _plant_inputs_cls:
+        from dct_plant.model.plant import PlantInputs
+        _plant_inputs_cls.append(PlantInputs)
+    return _plant_inputs_cls[0](
+        throttle=pedals.throttle, brake=pedals.brake,
+        clutch1_pressure_pa=command.clutch1_pressure_pa, clutch2_pressure_pa=command.clutch2_pressure_pa,
+        odd_gear_target=command.odd_gear_target, even_gear_target=command.even_gear_target,
+        torque_reduction_nm=command.torque_reduction_nm, grade_rad=pedals.grade_rad)
+
+
+PEDAL_INPUT_FIELDS = frozenset({'throttle', 'brake', 'grade_rad'})
+COMMAND_INPUT_FIELDS = frozenset({'clutch1_pressure_pa', 'clutch2_pressure_pa', 'odd_gear_target',
+                                  'even_gear_target', 'torque_reduction_nm'})
+
+
+# --------------------------------------------------------------------------- diagnostics
+def diagnostic_status(name: str, level: int, message: str, values=(), hardware_id: str = ''):
+    """A ``diagnostic_msgs/DiagnosticStatus``; ``level`` 0 OK, 1 WARN, 2 ERROR, 3 STALE; ``values``
+    a mapping or (key, value) pairs, values turned into strings."""
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+
+    items = values.items() if hasattr(values, 'items') else values
+    return DiagnosticStatus(level=bytes((level,)), name=name, message=message, hardware_id=hardware_id,
+                            values=[KeyValue(key=str(k), value=str(v)) for k, v in items])
+
+
+def status_level(status) -> int:
+    """The level of a DiagnosticStatus as an int (it is a one-byte ``bytes`` in rclpy)."""
+    level = status.level
+    return level[0] if isinstance(level, (bytes, bytearray)) else int(level)
+
+
+def status_values(status) -> dict:
+    """The key-values of a DiagnosticStatus as a dict of strings."""
+    return {kv.key: kv.value for kv in status.values}

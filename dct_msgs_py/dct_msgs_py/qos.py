@@ -1,0 +1,67 @@
+"""QoS profiles of the testbench's topics, all explicit (no ``depth=10`` defaults).
+
+Lockstep topics (``/dct/plant/state``, ``/dct/driver/pedals``, ``/dct/tcu/command``) use
+:data:`LOCKSTEP_QOS`: RELIABLE, VOLATILE, KEEP_LAST with :data:`LOCKSTEP_DEPTH` = 1000.
+
+* RELIABLE: the data barrier waits for every answer; a lost sample would stall the loop.
+* VOLATILE: a late joiner must not be handed old steps (it would answer stale stamps); the
+  plant waits for its peers to match before it publishes the first step (see the plant node).
+* KEEP_LAST, not KEEP_ALL: a full KEEP_ALL history makes ``publish()`` block until the reader
+  drains it, which deadlocks when writer and reader share one single-threaded executor.
+  KEEP_LAST never blocks; it only drops a sample a reader has not taken after ``depth`` newer
+  ones. The barrier guarantees at most one sample per topic in flight for the nodes in the loop
+  (the plant publishes step k+1 only after both answers to step k), so any depth >= 1 is
+  lossless for them; 1000 (10 s of simulated time at a 10 ms period) is the slack for observers
+  that are not in the barrier -- the recorder, a plotter -- which may fall behind for a while
+  without losing a sample. Memory grows with the samples actually queued, not with the depth.
+
+``/clock`` (:data:`CLOCK_QOS`, for its publisher and for recorders) is the same profile: a
+RELIABLE writer also serves the BEST_EFFORT, depth-1 reader that rclpy's ``use_sim_time``
+time source creates, while a recorder subscribing RELIABLE sees every tick.
+
+``/diagnostics`` and ``/dct/tcu/status`` (:data:`DIAGNOSTICS_QOS`, :data:`STATUS_QOS`): RELIABLE,
+VOLATILE, KEEP_LAST 100 -- low rate, but events come in bursts (a rejected input, a watchdog
+trip and a heartbeat in one step) and none should be dropped.
+"""
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+LOCKSTEP_DEPTH = 1000
+DIAGNOSTICS_DEPTH = 100
+
+
+def _reliable_volatile(depth):
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    )
+
+
+LOCKSTEP_QOS = _reliable_volatile(LOCKSTEP_DEPTH)
+CLOCK_QOS = _reliable_volatile(LOCKSTEP_DEPTH)
+DIAGNOSTICS_QOS = _reliable_volatile(DIAGNOSTICS_DEPTH)
+STATUS_QOS = _reliable_volatile(DIAGNOSTICS_DEPTH)
+
+PLANT_STATE_QOS = LOCKSTEP_QOS
+PEDALS_QOS = LOCKSTEP_QOS
+TCU_COMMAND_QOS = LOCKSTEP_QOS
+
+
+def qos_for(topic):
+    """The profile of one of the testbench's topics (see :mod:`dct_msgs_py.topics`)."""
+    from . import topics
+
+    table = {
+        topics.CLOCK: CLOCK_QOS,
+        topics.PLANT_STATE: PLANT_STATE_QOS,
+        topics.PEDALS: PEDALS_QOS,
+        topics.TCU_COMMAND: TCU_COMMAND_QOS,
+        topics.TCU_STATUS: STATUS_QOS,
+        topics.DIAGNOSTICS: DIAGNOSTICS_QOS,
+    }
+    try:
+        return table[topic]
+    except KeyError:
+        raise KeyError(f'{topic!r} is not a topic of the testbench; known: {sorted(table)}') from None
