@@ -58,7 +58,7 @@ from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals, TcuCommand
 
 from .model.parameters import ParameterError, load_parameters
-from .model.plant import DctPlant, InitialConditions, InputError, PlantInputs
+from .model.plant import DctPlant, InitialConditions, InputError
 
 NODE_NAME = 'dct_plant'
 MODES = ('lockstep', 'real_time')
@@ -135,13 +135,6 @@ def _level_of(status):
     return conv.status_level(status)
 
 
-def _input_validator(params):
-    """``check(inputs)`` raising the core's ``InputError`` -- the core's own ranges, without taking them."""
-    limits = getattr(PlantInputs, 'limits', None)
-    argument = limits(params) if callable(limits) else params
-    return lambda inputs: inputs.validate(argument)
-
-
 class PlantNode(Node):
     """The ``dct_plant`` node. ``**kwargs`` go to :class:`rclpy.node.Node` (context, parameter_overrides...).
 
@@ -198,7 +191,7 @@ class PlantNode(Node):
                 raise PlantConfigurationError(f'parameter {name}: value {value!r} is not one of {allowed}')
         try:
             self.plant = DctPlant(self.params, initial)
-            self._check_inputs = _input_validator(self.params)
+            self._check_inputs = self.plant.check_inputs
         except ValueError as error:
             raise PlantConfigurationError(f'initial conditions {initial}: {error}') from None
         self._read_live_parameters()

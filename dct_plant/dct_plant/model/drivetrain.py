@@ -85,6 +85,12 @@ class StepMatrices:
         return N_STATE + N_BODIES + 2 * len(self.constraint_names)
 
 
+@lru_cache(maxsize=16)
+def drivetrain_for(params: PlantParameters) -> 'Drivetrain':
+    """One shared ``Drivetrain`` per parameter set, so plants built alike share their step matrices."""
+    return Drivetrain(params)
+
+
 class Drivetrain:
     """Builds and caches the step matrices of each topology for one parameter set and one step."""
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from .drivetrain import (BLOCK, BLOCK_ANGLE, ENGINE, HOLLOW, INPUT, N_BODIES, N_STATE, OUTPUT, SOLID,
-                         SPEED0, TWIST_IN, TWIST_OUT, WHEELS, Drivetrain, Topology)
+                         SPEED0, TWIST_IN, TWIST_OUT, WHEELS, Topology, drivetrain_for)
 from .energy_ledger import EnergyLedger
 from .engine import Engine
 from .friction_clutch import FrictionClutch
@@ -157,7 +157,7 @@ class DctPlant:
         p = self.params
         self.step_s = p.integrator.step_s
         self._refinement = p.integrator.lock_refinement
-        self.drivetrain = Drivetrain(p)
+        self.drivetrain = drivetrain_for(p)
         self.engine = engine if engine is not None else Engine(p.engine)
         self.clutch1 = FrictionClutch(p.clutch1, 'clutch1')
         self.clutch2 = FrictionClutch(p.clutch2, 'clutch2')
@@ -210,9 +210,13 @@ class DctPlant:
         self.ledger.initial_stored_j = self.ledger.stored_j = self.stored_energy()
         self._topology = self._current_topology()
 
+    def check_inputs(self, inputs: PlantInputs) -> None:
+        """Raise ``InputError`` naming the field and value if ``set_inputs`` would refuse ``inputs``."""
+        inputs.validate(self._limits)
+
     def set_inputs(self, inputs: PlantInputs) -> None:
         """Validate and take new inputs; on an error the previous inputs stay in force."""
-        inputs.validate(self._limits)
+        self.check_inputs(inputs)
         self._take(inputs)
 
     def _take(self, inputs: PlantInputs, fresh: bool = False) -> None:
