@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
 import time
 from dataclasses import dataclass
@@ -144,17 +145,24 @@ def bench_pedals(cycle_s: float = 180.0):
     return pedals
 
 
-def bench_plant_only(as_json: bool = False, duration_s: float = 1800.0) -> int:
-    """``dct-sim bench --plant-only``: simulated seconds per wall second of the physics core alone."""
+def bench_plant_only(as_json: bool = False, duration_s: float = 1800.0, repeats: int = 3) -> int:
+    """``dct-sim bench --plant-only``: simulated seconds per wall second of the physics core alone.
+
+    The same 1800 s drive is run ``repeats`` times in this process; ``plant_rtf`` is the median (the
+    machines are noisy), the runs are listed beside it.
+    """
     params = load_parameters()
-    plant = DctPlant(params)
-    shifter = ScriptedShifter(params)
-    wall = drive(plant, shifter, bench_pedals(), duration_s)
+    runs = []
+    for _ in range(repeats):
+        plant = DctPlant(params)
+        shifter = ScriptedShifter(params)
+        wall = drive(plant, shifter, bench_pedals(), duration_s)
+        runs.append(duration_s / wall)
     state = plant.state()
     result = {
-        'plant_rtf': duration_s / wall,
+        'plant_rtf': statistics.median(runs),
+        'plant_rtf_runs': runs,
         'sim_time_s': duration_s,
-        'core_wall_s': wall,
         'physics_step_s': params.integrator.step_s,
         'control_period_s': CONTROL_PERIOD_S,
         'shift_count': len(shifter.shifts),
@@ -164,8 +172,9 @@ def bench_plant_only(as_json: bool = False, duration_s: float = 1800.0) -> int:
     if as_json:
         print(json.dumps(result, indent=2))
     else:
-        print(f'plant-only benchmark: {duration_s:.0f} s of driving (WOT, cruise, braking) in {wall:.2f} s '
-              f'of physics core -> plant_rtf {result["plant_rtf"]:.0f}x real time')
+        print(f'plant-only benchmark: {duration_s:.0f} s of driving (WOT, cruise, braking), {repeats} runs -> '
+              f'plant_rtf {result["plant_rtf"]:.0f}x real time (median; runs '
+              + ', '.join(f'{r:.0f}' for r in runs) + ')')
         print(f'  {len(shifter.shifts)} shifts, {state.distance_m / 1000:.1f} km, '
               f'energy residual {state.energy.residual_ratio:.2e} of engine work')
     return 0
