@@ -117,6 +117,10 @@ PARAMETERS = {
     'initial_even_gear': (0, dict(
         description='Gear engaged on the even (solid, clutch 2) shaft at start: 0, 2, 4, 6 or -1 (reverse).',
         read_only=True, int_range=(-1, 6), constraints='0, 2, 4, 6 or -1')),
+    'initial_locked_clutch': (0, dict(
+        description='Clutch locked at start, carrying the drive in its shaft\'s initial gear: 0 none, 1, 2. '
+                    'The engine then starts at that shaft\'s speed.',
+        read_only=True, int_range=(0, 2))),
     'end_time_s': (0.0, dict(
         description='Simulated time (s) at which the run ends (the node stops stepping and main() '
                     'returns 0); 0 = run until shut down.', float_range=(0.0, 1.0e7))),
@@ -182,9 +186,11 @@ class PlantNode(Node):
                 f'integrator.step_s = {self.params.integrator.step_s!r}')
         self.period_s = period
         self.period_ns = conv.seconds_to_ns(period)
+        locked = get('initial_locked_clutch').value
         initial = InitialConditions(speed_mps=get('initial_speed_mps').value,
                                     odd_gear=get('initial_odd_gear').value,
-                                    even_gear=get('initial_even_gear').value)
+                                    even_gear=get('initial_even_gear').value,
+                                    clutch1_locked=locked == 1, clutch2_locked=locked == 2)
         for name, value, allowed in (('initial_odd_gear', initial.odd_gear, (0, 1, 3, 5)),
                                      ('initial_even_gear', initial.even_gear, (0, 2, 4, 6, -1))):
             if value not in allowed:

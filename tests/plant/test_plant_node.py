@@ -415,6 +415,26 @@ def test_params_file_sets_the_parameters(tmp_path):
         context.try_shutdown()
 
 
+def test_initial_locked_clutch_starts_the_car_driving_in_that_gear(ros_context):
+    from dct_plant.plant_node import PlantConfigurationError, PlantNode
+
+    overrides = [Parameter('initial_speed_mps', value=12.0), Parameter('initial_odd_gear', value=3),
+                 Parameter('initial_locked_clutch', value=1), Parameter('wait_for_subscribers', value=0)]
+    plant = PlantNode(context=ros_context, parameter_overrides=overrides)
+    try:
+        state = plant.state
+        assert state.clutch1_state == 2 and state.engaged_gear == 3
+        assert state.input_shaft_speed_radps == pytest.approx(state.hollow_shaft_speed_radps, rel=1e-9)
+        assert state.engine_speed_radps == pytest.approx(state.hollow_shaft_speed_radps, rel=0.01)
+    finally:
+        plant.destroy_node()
+    # a locked clutch with no gear on its shaft cannot drive anything: refused, naming it
+    with pytest.raises(PlantConfigurationError, match='clutch2'):
+        PlantNode(context=ros_context, parameter_overrides=[
+            Parameter('initial_speed_mps', value=12.0), Parameter('initial_odd_gear', value=3),
+            Parameter('initial_locked_clutch', value=2)])
+
+
 def _bad_parameter_file(tmp_path):
     from dct_plant.model.parameters import default_parameter_text
 

@@ -185,14 +185,16 @@ class DctPlant:
         idle = self.params.engine.idle_speed_radps
         if initial.clutch1_locked and initial.clutch2_locked:
             raise ValueError('both clutches cannot start locked')
+        for locked, gear, name in ((initial.clutch1_locked, initial.odd_gear, 'clutch1'),
+                                   (initial.clutch2_locked, initial.even_gear, 'clutch2')):
+            if locked and gear == NO_GEAR:
+                raise ValueError(f'{name} cannot start locked with no gear meshed on its shaft')
         if initial.clutch1_locked:
             engine_speed = hollow
         elif initial.clutch2_locked:
             engine_speed = solid
         else:
             engine_speed = idle if initial.engine_speed_radps is None else initial.engine_speed_radps
-        if not initial.odd_gear and not initial.clutch1_locked:
-            hollow = engine_speed if initial.clutch1_locked else 0.0
         self.clutch1.locked = initial.clutch1_locked
         self.clutch2.locked = initial.clutch2_locked
         x = [0.0] * N_STATE
