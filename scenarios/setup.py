@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'dct_scenarios'
@@ -10,6 +12,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        # Scenario files and their CSV tables; globbed so files added later are picked up.
+        ('share/' + package_name + '/scenarios', sorted(glob('scenarios/*.yaml') + glob('scenarios/*.csv'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
