@@ -24,6 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'dct-sim = dct_scenarios.cli:main',
+            'scenario_node = dct_scenarios.scenario_node:main',
         ],
     },
 )

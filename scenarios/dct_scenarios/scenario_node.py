@@ -1,0 +1,189 @@
+"""The scenario node ``dct_scenario``: the driver of a scenario file, answering the plant in lockstep.
+
+For every plant state it receives (``/dct/plant/state``) it publishes ``/dct/driver/pedals`` stamped
+with that state's stamp: throttle, brake and selector from the scenario's time series at the state's
+time, the road grade on ``axes[2]`` (rad) at that time or at the distance travelled. The evaluation is
+:mod:`dct_scenarios.scenario` (no rclpy); this node only converts.
+
+The state is subscribed raw: the node reads the stamp, and the vehicle's distance and speed, straight
+from the bytes (:mod:`dct_scenarios.raw_cdr`) instead of deserializing 40 rows every step.
+
+Each state stamp is answered once (a re-sent first state is answered again, as the plant asks). When a
+state at or after the scenario's end time has been answered the node is done: :attr:`finished` is set,
+``dct_scenario`` goes to ``/diagnostics`` ("end time reached") and ``main()`` returns 0. It keeps
+answering later states with the inputs held at their last values, so a plant with a longer end time
+is never left waiting.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import rclpy
+from rclpy.node import Node
+from rclpy.task import Future
+
+from dct_msgs_py import conversions as conv
+from dct_msgs_py import qos, rows, topics
+
+from .raw_cdr import JointStateFields, stamp_ns
+from .scenario import ScenarioError, load_scenario
+
+NODE_NAME = 'dct_scenario'
+DIAG_SCENARIO = 'dct_scenario'
+OK = 0
+
+PARAMETERS = {
+    'scenario': ('', dict(
+        description="Scenario to play: a name from 'dct-sim list' (e.g. paper_wot) or the path of a scenario "
+                    'YAML file. Required.', read_only=True)),
+}
+
+
+def _descriptor(description, read_only=False):
+    from rcl_interfaces.msg import ParameterDescriptor
+
+    return ParameterDescriptor(description=description, read_only=read_only)
+
+
+class ScenarioConfigurationError(ValueError):
+    """The node cannot start: no scenario or a malformed one (the message names file, line and value)."""
+
+
+class ScenarioNode(Node):
+    """The ``dct_scenario`` node. ``**kwargs`` go to :class:`rclpy.node.Node` (context, parameter_overrides...).
+
+    Raises :class:`ScenarioConfigurationError` from the constructor (after destroying the node) when the
+    ``scenario`` parameter is empty or names a missing or malformed file.
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        try:
+            self._configure()
+        except BaseException:
+            self.destroy_node()
+            raise
+
+    def _configure(self):
+        for name, (default, options) in PARAMETERS.items():
+            self.declare_parameter(name, default, _descriptor(**options))
+        which = self.get_parameter('scenario').value
+        if not which:
+            raise ScenarioConfigurationError("parameter scenario: no scenario given (a name such as 'paper_wot' "
+                                             'or a .yaml path)')
+        try:
+            self.scenario = load_scenario(which)
+        except ScenarioError as error:
+            raise ScenarioConfigurationError(str(error)) from None
+        self.finished = Future()
+        self.answered = 0                    # pedals messages published
+        self.last_ns = -1                    # stamp of the last state answered
+        self.distance_m = 0.0
+        self.speed_mps = 0.0
+        self.max_speed_mps = 0.0
+        self._first_ns = None
+        self._end_ns = self.scenario.end_ns
+        self._vehicle = JointStateFields([(rows.StateRow.VEHICLE, rows.POSITION),
+                                          (rows.StateRow.VEHICLE, rows.VELOCITY)])
+
+        from diagnostic_msgs.msg import DiagnosticArray
+        from sensor_msgs.msg import JointState, Joy
+
+        self._DiagnosticArray = DiagnosticArray
+        self._joy = Joy()
+        self.pedals_pub = self.create_publisher(Joy, topics.PEDALS, qos.PEDALS_QOS)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.DIAGNOSTICS_QOS)
+        self.state_sub = self.create_subscription(JointState, topics.PLANT_STATE, self._on_state,
+                                                  qos.PLANT_STATE_QOS, raw=True)
+        s = self.scenario
+        self.get_logger().info(
+            f'scenario {s.name} ({s.path}): end time {s.end_time_s} s, initial {s.initial}, TCU profile '
+            f'{s.tcu_profile or "(default)"}, mode {s.tcu_mode or "(default)"}')
+
+    @property
+    def done(self) -> bool:
+        return self.finished.done()
+
+    def _on_state(self, data):
+        ns = stamp_ns(data)
+        if ns <= self.last_ns and not (ns == self.last_ns == self._first_ns):
+            return                            # answered already (the first state may come twice)
+        distance, speed = self._vehicle(data)
+        self.distance_m, self.speed_mps = distance, speed
+        if speed > self.max_speed_mps:
+            self.max_speed_mps = speed
+        pedals = self.scenario.pedals_at(ns, distance)
+        self.pedals_pub.publish(conv.pedals_to_joy(pedals, ns, self._joy))
+        self.answered += 1
+        if self._first_ns is None:
+            self._first_ns = ns
+            self._publish_status(ns, f'scenario {self.scenario.name} started')
+        self.last_ns = ns
+        if ns >= self._end_ns and not self.finished.done():
+            text = f'scenario {self.scenario.name}: end time {self.scenario.end_time_s} s reached'
+            self.get_logger().info(text)
+            self._publish_status(ns, text)
+            self.finished.set_result(text)
+
+    def _publish_status(self, ns, message):
+        s = self.scenario
+        values = {'scenario': s.name, 'file': str(s.path or ''), 'end_time_s': s.end_time_s,
+                  'tcu_profile': s.tcu_profile or '', 'tcu_mode': s.tcu_mode or '',
+                  'sim_time_s': f'{conv.ns_to_seconds(ns):.3f}', 'answered': self.answered,
+                  'done': ns >= self._end_ns}
+        array = self._DiagnosticArray()
+        conv.set_stamp(array.header.stamp, ns)
+        array.status = [conv.diagnostic_status(DIAG_SCENARIO, OK, message, values, hardware_id=NODE_NAME)]
+        self.diagnostics_pub.publish(array)
+
+
+def _make_executor(context):
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor(context=context)
+    return EventsExecutor(context=context)
+
+
+def main(args=None):
+    """``ros2 run dct_scenarios scenario_node --ros-args -p scenario:=NAME``: 0 at the end time or on
+    Ctrl-C, 1 when the scenario cannot be loaded."""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from rclpy.context import Context
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
+
+    context = Context()
+    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.ALL)
+    logger = rclpy.logging.get_logger(NODE_NAME)
+    node = None
+    try:
+        try:
+            node = ScenarioNode(context=context)
+        except ScenarioConfigurationError as error:
+            logger.error(f'cannot start: {error}')
+            return 1
+        executor = _make_executor(context)
+        executor.add_node(node)
+        try:
+            while context.ok() and not node.done:
+                executor.spin_until_future_complete(node.finished, timeout_sec=0.5)
+            # Let the last answer and the status leave before the node goes.
+            for _ in range(5):
+                executor.spin_once(timeout_sec=0.02)
+        finally:
+            executor.shutdown()
+        return 0
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        if node is not None:
+            node.destroy_node()
+        context.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())
