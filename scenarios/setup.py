@@ -25,6 +25,7 @@ setup(
         'console_scripts': [
             'dct-sim = dct_scenarios.cli:main',
             'scenario_node = dct_scenarios.scenario_node:main',
+            'recorder_node = dct_scenarios.recorder_node:main',
         ],
     },
 )

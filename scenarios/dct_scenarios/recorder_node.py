@@ -1,0 +1,213 @@
+"""The recorder node ``dct_recorder``: every topic of the testbench to one MCAP file, as rosbag2 would.
+
+Raw subscriptions (``raw=True``): the callback gets the CDR bytes as they were on the wire and hands
+them, with the receive time, to :class:`dct_scenarios.recorder.McapRecorder`, which writes from its own
+thread. Nothing is deserialized, and the lockstep never waits for the disk.
+
+Each subscription uses the contract's QoS for its topic (RELIABLE, KEEP_LAST 1000 for the lockstep
+topics): the recorder is not part of the barrier and may fall behind by up to the depth without losing
+a message. A topic's channel is registered when its first message arrives, with the QoS profiles its
+publishers offer (read from the graph, as rosbag2 does); a topic that saw no message is registered when
+the file is closed, so every topic is in the file.
+
+Log time is the receive time (system clock, ns, made strictly increasing so that it orders the
+messages as they were received); publish time is the message's header stamp (simulated time) or, for
+``/clock``, its clock value.
+
+``main()`` (``ros2 run dct_scenarios recorder_node --ros-args -p output:=run.mcap``) records until
+Ctrl-C or SIGTERM and then finishes the file; exit 0, or 1 when the file cannot be created.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+
+from dct_msgs_py import qos, topics
+
+from .recorder import COMPRESSIONS, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD_S, McapRecorder, RecorderError
+from .recorder import offered_qos_profiles_yaml
+
+NODE_NAME = 'dct_recorder'
+ALL_TOPICS = tuple(topics.TOPIC_TYPES)
+
+PARAMETERS = {
+    'output': ('dct_recording.mcap', dict(
+        description='The MCAP file to write (created with its folders; an existing file is replaced).',
+        read_only=True)),
+    'topics': (list(ALL_TOPICS), dict(
+        description='Topics to record; each must be a topic of the testbench (dct_msgs_py.topics).',
+        read_only=True)),
+    'compression': ('zstd', dict(
+        description=f'Chunk compression: one of {", ".join(COMPRESSIONS)}.', read_only=True)),
+    'chunk_size': (DEFAULT_CHUNK_SIZE, dict(
+        description='Chunk size in bytes of uncompressed records.', read_only=True, int_range=(1024, 1 << 30))),
+    'flush_period_s': (DEFAULT_FLUSH_PERIOD_S, dict(
+        description='Wall-clock seconds after which the current chunk is written even if not full: at most '
+                    'this much is lost when the process is killed.', read_only=True, float_range=(0.01, 3600.0))),
+}
+
+
+def _descriptor(description, read_only=False, int_range=None, float_range=None):
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+    descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    if int_range is not None:
+        descriptor.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1], step=1)]
+    if float_range is not None:
+        descriptor.floating_point_range = [FloatingPointRange(from_value=float(float_range[0]),
+                                                              to_value=float(float_range[1]), step=0.0)]
+    return descriptor
+
+
+class RecorderConfigurationError(ValueError):
+    """The node cannot start (unknown topic, bad compression, file not creatable)."""
+
+
+class _Tap:
+    """The callback of one topic: receive time, lazy channel registration, hand-over to the writer."""
+
+    __slots__ = ('node', 'topic', 'type_name', 'channel', 'received')
+
+    def __init__(self, node, topic, type_name):
+        self.node, self.topic, self.type_name = node, topic, type_name
+        self.channel = None
+        self.received = 0
+
+    def __call__(self, data):
+        node = self.node
+        now = time.time_ns()
+        if now <= node.last_log_time_ns:
+            now = node.last_log_time_ns + 1
+        node.last_log_time_ns = now
+        if self.channel is None:
+            self.channel = node.register(self.topic)
+        node.recorder.write(self.channel, data, now)
+        self.received += 1
+
+
+class RecorderNode(Node):
+    """The ``dct_recorder`` node. ``**kwargs`` go to :class:`rclpy.node.Node`.
+
+    :meth:`close` (also called by ``destroy_node``) finishes the file. :attr:`received` counts the
+    messages per topic.
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self.recorder = None
+        try:
+            self._configure()
+        except BaseException:
+            self.destroy_node()
+            raise
+
+    def _configure(self):
+        for name, (default, options) in PARAMETERS.items():
+            self.declare_parameter(name, default, _descriptor(**options))
+        get = self.get_parameter
+        wanted = list(get('topics').value or [])
+        unknown = [t for t in wanted if t not in topics.TOPIC_TYPES]
+        if unknown or len(set(wanted)) != len(wanted):
+            raise RecorderConfigurationError(f'parameter topics: value {wanted!r} must be distinct topics of '
+                                             f'{list(ALL_TOPICS)}')
+        compression = get('compression').value
+        if compression not in COMPRESSIONS:
+            raise RecorderConfigurationError(f'parameter compression: value {compression!r} is not one of '
+                                             f'{", ".join(COMPRESSIONS)}')
+        self.output = get('output').value
+        if not self.output:
+            raise RecorderConfigurationError("parameter output: value '' is not a file name")
+        try:
+            self.recorder = McapRecorder(self.output, compression=compression, chunk_size=get('chunk_size').value,
+                                         flush_period_s=get('flush_period_s').value)
+        except RecorderError as error:
+            raise RecorderConfigurationError(str(error)) from None
+        self.last_log_time_ns = 0
+        self._taps = {}
+        for topic in wanted:
+            tap = _Tap(self, topic, topics.TOPIC_TYPES[topic])
+            self._taps[topic] = tap
+            self.create_subscription(topics.message_type(topic), topic, tap, qos.qos_for(topic), raw=True)
+        self.get_logger().info(f'recording {", ".join(wanted)} to {self.output} ({compression})')
+
+    @property
+    def received(self) -> dict:
+        return {topic: tap.received for topic, tap in self._taps.items()}
+
+    def register(self, topic) -> int:
+        """Register the channel of ``topic`` with the QoS its publishers offer (the contract's if none)."""
+        offered = [info.qos_profile for info in self.get_publishers_info_by_topic(topic)]
+        if not offered:
+            offered = [qos.qos_for(topic)]
+        return self.recorder.add_channel(topic, topics.TOPIC_TYPES[topic], offered_qos_profiles_yaml(offered))
+
+    def add_metadata(self, name, data) -> None:
+        self.recorder.add_metadata(name, data)
+
+    def close(self) -> None:
+        """Register the topics that saw no message, then finish the file (idempotent)."""
+        if self.recorder is None or self.recorder.closed:
+            return
+        for topic, tap in self._taps.items():
+            if tap.channel is None:
+                tap.channel = self.register(topic)
+        self.recorder.close()
+        self.get_logger().info(f'recording finished: {self.output} ({sum(self.received.values())} messages)')
+
+    def destroy_node(self):
+        try:
+            self.close()
+        finally:
+            super().destroy_node()
+
+
+def main(args=None):
+    """``ros2 run dct_scenarios recorder_node --ros-args -p output:=FILE.mcap``: records until Ctrl-C."""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from rclpy.context import Context
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
+    from rclpy.task import Future
+
+    from .scenario_node import _make_executor
+
+    context = Context()
+    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.ALL)
+    logger = rclpy.logging.get_logger(NODE_NAME)
+    node = None
+    code = 0
+    try:
+        try:
+            node = RecorderNode(context=context)
+        except RecorderConfigurationError as error:
+            logger.error(f'cannot start: {error}')
+            return 1
+        executor = _make_executor(context)
+        executor.add_node(node)
+        never = Future()
+        try:
+            while context.ok():
+                executor.spin_until_future_complete(never, timeout_sec=0.5)
+        finally:
+            executor.shutdown()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = 0
+    finally:
+        if node is not None:
+            try:
+                node.close()
+            except RecorderError as error:
+                logger.error(str(error))
+                code = 1
+            node.destroy_node()
+        context.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
