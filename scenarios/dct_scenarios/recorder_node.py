@@ -174,7 +174,7 @@ def main(args=None):
     from rclpy.signals import SignalHandlerOptions
     from rclpy.task import Future
 
-    from .scenario_node import _make_executor
+    from .scenario_node import make_executor
 
     context = Context()
     rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.ALL)
@@ -187,7 +187,7 @@ def main(args=None):
         except RecorderConfigurationError as error:
             logger.error(f'cannot start: {error}')
             return 1
-        executor = _make_executor(context)
+        executor = make_executor(context)
         executor.add_node(node)
         never = Future()
         try:

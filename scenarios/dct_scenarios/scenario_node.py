@@ -139,7 +139,8 @@ class ScenarioNode(Node):
         self.diagnostics_pub.publish(array)
 
 
-def _make_executor(context):
+def make_executor(context):
+    """The events executor (rclpy.experimental), or the single-threaded one where it is missing."""
     try:
         from rclpy.experimental import EventsExecutor
     except ImportError:
@@ -166,7 +167,7 @@ def main(args=None):
         except ScenarioConfigurationError as error:
             logger.error(f'cannot start: {error}')
             return 1
-        executor = _make_executor(context)
+        executor = make_executor(context)
         executor.add_node(node)
         try:
             while context.ok() and not node.done:

@@ -1,0 +1,351 @@
+"""The in-process closed loop: plant, scenario, TCU and recorder in one context, until the end time.
+
+:func:`run_scenario` is what the tests and ``dct-sim run`` use::
+
+    from dct_scenarios.runner import run_scenario
+    summary = run_scenario('paper_wot', 'runs/paper_wot.mcap')             # TCU: dct_tcu.tcu_node.TcuNode
+    summary = run_scenario('paper_wot', None, tcu_factory=MyTcuNode)       # another TCU, no recording
+    print(summary.real_time_factor, summary.messages)
+
+One rclpy context (made here, or the caller's), one ``EventsExecutor`` (single thread) spinning the
+four nodes; the MCAP writer works in its own thread. The plant is created last and waits until every
+state subscriber is matched, so the recorder sees the first step. The run ends when the plant reaches
+the scenario's end time (or on Ctrl-C); the answers to the last state are let in, the recording is
+finished (also on an error: the file is always closed cleanly), the nodes are destroyed and a
+:class:`RunSummary` returned.
+
+The TCU node comes from a factory: any callable taking the keyword arguments of a ``rclpy`` Node
+(``context``, ``parameter_overrides``) and returning a node -- a node class is one. The default is
+``dct_tcu.tcu_node.TcuNode``; when it cannot be imported the run fails with
+:class:`TcuUnavailableError` (nothing stands in for the TCU). The scenario's ``tcu_profile`` and
+``tcu_mode`` become the TCU node's parameters ``profile`` and ``mode``; a TCU node that does not
+declare a parameter the scenario sets is refused, rather than silently run with its defaults.
+
+Determinism: the lockstep is a data barrier, so a scenario run twice with the same TCU records
+identical bytes on every lockstep topic (``/clock``, state, pedals, command). ``/diagnostics`` differs
+in the wall-clock figures of the plant's heartbeat (its real-time factor).
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from dct_msgs_py import topics
+
+from .scenario import KMH_PER_MPS, Scenario, ScenarioError, load_scenario
+
+DEFAULT_TCU = 'dct_tcu.tcu_node:TcuNode'
+TCU_PARAMETERS = ('profile', 'mode')
+PROGRESS_PERIOD_S = 0.5
+TICK_S = 0.1                     # the runner looks at progress, stalls and Ctrl-C this often (wall)
+STALL_TIMEOUT_S = 10.0
+DRAIN_QUIET_S = 0.1
+DRAIN_MAX_S = 3.0
+LOCKED, SLIPPING = 2, 1
+
+
+class RunError(RuntimeError):
+    """The closed loop cannot run; the message says why and what to do."""
+
+
+class TcuUnavailableError(RunError):
+    """No TCU node: the default ``dct_tcu.tcu_node.TcuNode`` cannot be imported, or a factory spec fails."""
+
+
+@dataclass
+class RunSummary:
+    """What a run did. Times in s, speeds in m/s, distance in m; ``messages`` = recorded per topic."""
+
+    scenario: str
+    output: Path | None
+    sim_time_s: float
+    wall_time_s: float
+    real_time_factor: float
+    steps: int
+    distance_m: float
+    max_speed_mps: float
+    final_speed_mps: float
+    final_gear: int
+    tcu: str
+    tcu_profile: str | None = None
+    tcu_mode: str | None = None
+    messages: dict = field(default_factory=dict)
+    interrupted: bool = False
+
+    @property
+    def steps_per_s(self) -> float:
+        return self.steps / self.wall_time_s if self.wall_time_s > 0 else float('inf')
+
+    def lines(self) -> list[str]:
+        text = [
+            f'scenario {self.scenario}: {self.sim_time_s:.2f} s simulated in {self.wall_time_s:.2f} s wall '
+            f'({self.real_time_factor:.1f}x real time, {self.steps} steps, {self.steps_per_s:.0f} steps/s)'
+            + (' -- interrupted' if self.interrupted else ''),
+            f'  TCU {self.tcu}, profile {self.tcu_profile or "(default)"}, mode {self.tcu_mode or "(default)"}',
+            f'  distance {self.distance_m:.1f} m, max speed {self.max_speed_mps * KMH_PER_MPS:.1f} km/h, final speed '
+            f'{self.final_speed_mps * KMH_PER_MPS:.1f} km/h in gear {self.final_gear}',
+        ]
+        if self.output is not None:
+            counts = ', '.join(f'{topic} {n}' for topic, n in self.messages.items())
+            text.append(f'  recorded {sum(self.messages.values())} messages to {self.output}: {counts}')
+        return text
+
+
+# ------------------------------------------------------------------------------ TCU factories
+def load_factory(spec: str):
+    """A factory from ``'package.module:Name'`` or ``'path/to/file.py:Name'``."""
+    module_name, sep, attribute = spec.rpartition(':')
+    if not sep or not module_name or not attribute:
+        raise TcuUnavailableError(f'TCU factory {spec!r}: expected MODULE:NAME or FILE.py:NAME')
+    try:
+        if module_name.endswith('.py'):
+            path = Path(module_name)
+            if not path.is_file():
+                raise TcuUnavailableError(f'TCU factory {spec!r}: no file {module_name}')
+            module_spec = importlib.util.spec_from_file_location(path.stem, path)
+            module = importlib.util.module_from_spec(module_spec)
+            module_spec.loader.exec_module(module)
+        else:
+            module = importlib.import_module(module_name)
+    except ImportError as error:
+        raise TcuUnavailableError(f'TCU factory {spec!r}: cannot import {module_name} ({error})') from None
+    try:
+        return getattr(module, attribute)
+    except AttributeError:
+        raise TcuUnavailableError(f'TCU factory {spec!r}: {module_name} has no {attribute!r}') from None
+
+
+def default_tcu_factory():
+    """``dct_tcu.tcu_node.TcuNode``, or :class:`TcuUnavailableError` saying that it is not there."""
+    try:
+        return load_factory(DEFAULT_TCU)
+    except TcuUnavailableError as error:
+        raise TcuUnavailableError(
+            f'no TCU node: {error}. The closed loop needs a TCU under test; none is faked. Install dct_tcu '
+            f'with its tcu_node, or give one: run_scenario(..., tcu_factory=NodeClass) or '
+            f'dct-sim run SCENARIO --tcu MODULE:CLASS') from None
+
+
+def _factory_name(factory) -> str:
+    module = getattr(factory, '__module__', '')
+    name = getattr(factory, '__qualname__', None) or repr(factory)
+    return f'{module}.{name}' if module else name
+
+
+# ------------------------------------------------------------------------------ helpers
+def drive_gear(state) -> int:
+    """The gear carrying the drive in a plant state: that of the locked clutch, else of the slipping
+    one (the one carrying more torque when both slip), else 0."""
+    c1, c2 = state.clutch1_state, state.clutch2_state
+    odd, even = state.odd_gear_engaged, state.even_gear_engaged
+    if c1 == LOCKED:
+        return odd
+    if c2 == LOCKED:
+        return even
+    if c1 == SLIPPING and c2 == SLIPPING:
+        return odd if abs(state.clutch1_torque_nm) >= abs(state.clutch2_torque_nm) else even
+    if c1 == SLIPPING:
+        return odd
+    if c2 == SLIPPING:
+        return even
+    return 0
+
+
+# ------------------------------------------------------------------------------ the run
+def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None = None, mode: str | None = None,
+                 context=None, progress=None, compression: str = 'zstd', plant_overrides=None,
+                 stall_timeout_s: float = STALL_TIMEOUT_S, log_level: str | None = None) -> RunSummary:
+    """Run ``scenario`` (a name, a path or a :class:`Scenario`) closed loop to its end time.
+
+    ``output``: the MCAP file (``None``: no recorder). ``tcu_factory``: see the module docstring.
+    ``profile`` / ``mode`` override the scenario's ``tcu_profile`` / ``tcu_mode``. ``context``: an
+    initialised rclpy context to use (left running), else one is made and shut down here.
+    ``progress(sim_s, end_s, wall_s)`` is called about every 0.5 s of wall time. ``plant_overrides``:
+    extra plant node parameters (name -> value). ``log_level`` (e.g. ``'warn'``): the nodes' ROS log
+    level, for a context made here. Raises :class:`ScenarioError` (malformed scenario),
+    :class:`TcuUnavailableError`, :class:`RunError` (stalled lockstep, a node that cannot start).
+    Ctrl-C (``KeyboardInterrupt``) ends the run early: the recording is finished and the summary, with
+    ``interrupted`` set, returned.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    if scenario.path is None:
+        raise ScenarioError(f'scenario {scenario.name}: the scenario node loads a file; this one has no path')
+    factory = tcu_factory if tcu_factory is not None else default_tcu_factory()
+    tcu_wanted = scenario.tcu_parameters()
+    if profile is not None:
+        tcu_wanted['profile'] = profile
+    if mode is not None:
+        tcu_wanted['mode'] = mode
+    output = Path(output) if output is not None else None
+
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+
+    from dct_plant.model.parameters import ParameterError
+    from dct_plant.plant_node import PlantConfigurationError, PlantNode
+
+    from .recorder import RecorderError
+    from .recorder_node import RecorderConfigurationError, RecorderNode
+    from .scenario_node import ScenarioConfigurationError, ScenarioNode, make_executor
+
+    own_context = context is None
+    if own_context:
+        os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')   # all nodes are in this process
+        context = Context()
+        rclpy.init(args=['--ros-args', '--log-level', log_level] if log_level else None, context=context)
+    nodes, recorder, executor = [], None, None
+    try:
+        try:
+            if output is not None:
+                recorder = RecorderNode(context=context, parameter_overrides=[
+                    Parameter('output', value=str(output)), Parameter('compression', value=compression)])
+                nodes.append(recorder)
+            driver = ScenarioNode(context=context,
+                                  parameter_overrides=[Parameter('scenario', value=str(scenario.path))])
+            nodes.append(driver)
+        except (RecorderConfigurationError, ScenarioConfigurationError) as error:
+            raise RunError(str(error)) from None
+        try:
+            tcu = factory(context=context,
+                          parameter_overrides=[Parameter(k, value=v) for k, v in tcu_wanted.items()])
+        except Exception as error:                  # noqa: BLE001 -- any TCU under test: say which and why
+            raise RunError(f'the TCU node ({_factory_name(factory)}) cannot start: {error}') from error
+        nodes.append(tcu)
+        missing = [name for name in tcu_wanted if not tcu.has_parameter(name)]
+        if missing:
+            raise RunError(f'TCU node {tcu.get_name()} ({_factory_name(factory)}) declares no parameter '
+                           f'{" or ".join(map(repr, missing))}: cannot apply '
+                           + ', '.join(f'{k} {tcu_wanted[k]!r}' for k in missing))
+        plant_parameters = scenario.plant_parameters()
+        plant_parameters['wait_for_subscribers'] = max(1, driver.count_subscribers(topics.PLANT_STATE))
+        plant_parameters.update(plant_overrides or {})
+        try:
+            plant = PlantNode(context=context,
+                              parameter_overrides=[Parameter(k, value=v) for k, v in plant_parameters.items()])
+        except (ParameterError, PlantConfigurationError) as error:
+            raise RunError(f'plant: {error}') from None
+        nodes.append(plant)
+        if recorder is not None:
+            recorder.add_metadata('dct_run', {
+                'scenario': scenario.name, 'scenario_file': scenario.path, 'end_time_s': scenario.end_time_s,
+                'tcu': _factory_name(factory), **{f'tcu_{k}': v for k, v in tcu_wanted.items()},
+                **{f'plant_{k}': v for k, v in plant_parameters.items()}})
+
+        waker = _Waker(context, plant, TICK_S)
+        nodes.append(waker.node)
+        executor = make_executor(context)
+        for node in nodes:
+            executor.add_node(node)
+        start = time.monotonic()
+        interrupted = False
+        try:
+            _spin_to_end(executor, waker, plant, driver, scenario, start, progress, stall_timeout_s)
+        except KeyboardInterrupt:
+            interrupted = True
+        wall = time.monotonic() - start
+        if not interrupted:
+            _drain(executor, recorder, driver)
+        messages = {}
+        if recorder is not None:
+            recorder.close()
+            counts = recorder.recorder.counts
+            messages = {topic: counts[topic] for topic in topics.TOPIC_TYPES if topic in counts}
+            messages.update(counts)
+        sim = plant.time_ns / 1e9
+        state = plant.state
+        summary = RunSummary(
+            scenario=scenario.name, output=output, sim_time_s=sim, wall_time_s=wall,
+            real_time_factor=sim / wall if wall > 0 else float('inf'), steps=plant.steps,
+            distance_m=state.distance_m, max_speed_mps=max(driver.max_speed_mps, state.vehicle_speed_mps),
+            final_speed_mps=state.vehicle_speed_mps, final_gear=drive_gear(state), tcu=_factory_name(factory),
+            tcu_profile=tcu_wanted.get('profile'), tcu_mode=tcu_wanted.get('mode'), messages=messages,
+            interrupted=interrupted)
+        return summary
+    except RecorderError as error:
+        raise RunError(str(error)) from None
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        for node in reversed(nodes):
+            try:
+                node.destroy_node()        # the recorder's finishes its file if still open
+            except Exception:              # noqa: BLE001 -- cleaning up; the first error is what matters
+                pass
+        if own_context:
+            context.try_shutdown()
+
+
+class _Waker:
+    """Ends each spin of the executor at the next tick of a wall-clock timer, or when the plant finishes.
+
+    (The events executor's ``spin_until_future_complete(timeout_sec=...)`` does not return at its timeout
+    while events keep coming -- and in the lockstep they always do.)
+    """
+
+    def __init__(self, context, plant, period_s):
+        import rclpy
+        from rclpy.clock import Clock, ClockType
+        from rclpy.task import Future
+
+        self._Future = Future
+        self.future = Future()
+        self.node = rclpy.create_node('dct_runner', context=context, start_parameter_services=False,
+                                      enable_rosout=False)
+        self.node.create_timer(period_s, self._wake, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.period_s = period_s
+        plant.finished.add_done_callback(lambda _future: self._wake())
+
+    def _wake(self):
+        if not self.future.done():
+            self.future.set_result(None)
+
+    def spin(self, executor):
+        if self.future.done():
+            self.future = self._Future()
+        executor.spin_until_future_complete(self.future, timeout_sec=4 * self.period_s)
+
+
+def _spin_to_end(executor, waker, plant, driver, scenario, start, progress, stall_timeout_s):
+    last_steps, last_change = plant.steps, start
+    next_progress = start + PROGRESS_PERIOD_S
+    while not plant.done:
+        waker.spin(executor)
+        now = time.monotonic()
+        if plant.steps != last_steps:
+            last_steps, last_change = plant.steps, now
+        elif now - last_change > stall_timeout_s:
+            t = plant.time_ns / 1e9
+            if not plant.started:
+                what = 'the plant never started: its peers (state subscribers, pedals and command publishers) ' \
+                       'did not all match'
+            elif driver.last_ns != plant.time_ns:
+                what = 'no pedals from the scenario node'
+            else:
+                what = 'no command from the TCU node'
+            raise RunError(f'lockstep stalled at t = {t:.3f} s for {now - last_change:.1f} s: {what}')
+        if progress is not None and now >= next_progress and not plant.done:
+            progress(plant.time_ns / 1e9, scenario.end_time_s, now - start)
+            next_progress = now + PROGRESS_PERIOD_S
+    if progress is not None:
+        progress(plant.time_ns / 1e9, scenario.end_time_s, time.monotonic() - start)
+
+
+def _drain(executor, recorder, driver):
+    """After the last step: let the answers to it and the last diagnostics reach the recorder."""
+    deadline = time.monotonic() + DRAIN_MAX_S
+    quiet_since, last = time.monotonic(), None
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.01)
+        counts = recorder.received if recorder is not None else driver.answered
+        now = time.monotonic()
+        if counts != last:
+            last, quiet_since = counts, now
+        elif now - quiet_since >= DRAIN_QUIET_S:
+            return

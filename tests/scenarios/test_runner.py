@@ -1,0 +1,152 @@
+"""The in-process runner: closed loop with a stand-in TCU, complete and deterministic recordings."""
+
+import pytest
+
+from rclpy.node import Node
+
+from dct_msgs_py import conversions as conv
+from dct_msgs_py import qos, topics
+from dct_scenarios import runner
+from dct_scenarios.recorder_node import ALL_TOPICS
+from dct_scenarios.runner import RunError, TcuUnavailableError, run_scenario
+from dct_scenarios.scenario import list_scenarios
+
+from .recordings import by_topic_bytes, read_with_rosbags
+from .standin_tcu import StandInTcu
+
+PERIOD = 10_000_000
+LOCKSTEP = (topics.CLOCK, topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND)
+
+
+class WitnessTcu(StandInTcu):
+    """The stand-in TCU that also keeps, from raw subscriptions of its own, every message on every topic."""
+
+    seen = {}
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        WitnessTcu.seen = {topic: [] for topic in ALL_TOPICS}
+        for topic in ALL_TOPICS:
+            self.create_subscription(topics.message_type(topic), topic, WitnessTcu.seen[topic].append,
+                                     qos.qos_for(topic), raw=True)
+
+
+def test_closed_loop_records_every_message_as_published(ros_context, short_drive, tmp_path):
+    out = tmp_path / 'run.mcap'
+    summary = run_scenario(short_drive, out, tcu_factory=WitnessTcu, context=ros_context)
+    steps = summary.steps
+    assert steps == 80 and summary.sim_time_s == pytest.approx(0.8) and not summary.interrupted
+    assert summary.real_time_factor > 1.0 and summary.wall_time_s > 0
+    assert summary.distance_m > 0.0 and summary.max_speed_mps > 0.0 and summary.final_gear == 1
+    assert summary.tcu.endswith('WitnessTcu') and summary.tcu_profile == 'optimal'
+    assert list(summary.messages) == list(ALL_TOPICS)                # contract order, every topic
+    for topic in LOCKSTEP:
+        assert summary.messages[topic] == steps, topic
+    assert summary.messages[topics.TCU_STATUS] >= 1 and summary.messages[topics.DIAGNOSTICS] >= 2
+    recorded = by_topic_bytes(out)
+    for topic in ALL_TOPICS:                                           # nothing lost, identical bytes
+        assert recorded[topic] == [bytes(b) for b in WitnessTcu.seen[topic]], topic
+    messages, _connections = read_with_rosbags(out)
+    stamps = {topic: [conv.stamp_to_ns(m.header.stamp) if topic != topics.CLOCK else conv.stamp_to_ns(m.clock)
+                      for _l, _r, m in messages[topic]] for topic in LOCKSTEP}
+    for topic in LOCKSTEP:
+        assert stamps[topic] == [k * PERIOD for k in range(1, steps + 1)], topic
+    speeds = [m.velocity[list(m.name).index('vehicle')] for _l, _r, m in messages[topics.PLANT_STATE]]
+    assert max(speeds) == pytest.approx(summary.max_speed_mps)
+    assert any('end time' in s.message for _l, _r, m in messages[topics.DIAGNOSTICS] for s in m.status)
+
+
+def test_same_scenario_twice_records_identical_bytes(ros_context, short_drive, tmp_path):
+    first = run_scenario(short_drive, tmp_path / 'a.mcap', tcu_factory=StandInTcu, context=ros_context)
+    second = run_scenario(short_drive, tmp_path / 'b.mcap', tcu_factory=StandInTcu, context=ros_context)
+    a, b = by_topic_bytes(tmp_path / 'a.mcap'), by_topic_bytes(tmp_path / 'b.mcap')
+    for topic in (*LOCKSTEP, topics.TCU_STATUS):
+        assert a[topic] == b[topic], topic
+    # /diagnostics: the same statuses at the same stamps (the plant's heartbeat carries wall-clock figures).
+    assert len(a[topics.DIAGNOSTICS]) == len(b[topics.DIAGNOSTICS])
+    assert (first.distance_m, first.max_speed_mps, first.steps) == (second.distance_m, second.max_speed_mps,
+                                                                    second.steps)
+
+
+@pytest.mark.parametrize('name', list_scenarios())
+def test_every_shipped_scenario_starts_closed_loop(ros_context, name):
+    # The stand-in is not a TCU: this checks the wiring and the initial conditions (the plant accepts
+    # them, e.g. 3rd locked at 45 km/h), for one simulated second.
+    summary = run_scenario(name, None, tcu_factory=StandInTcu, context=ros_context,
+                           plant_overrides={'end_time_s': 0.3})
+    assert summary.steps == 30 and summary.messages == {}
+    if name in ('paper_downshift_32_brake', 'paper_downshift_32_tipin'):
+        assert summary.max_speed_mps > 10.0
+
+
+def test_profile_and_mode_reach_the_tcu_node(ros_context, short_drive):
+    created = []
+
+    def factory(**kwargs):
+        node = StandInTcu(**kwargs)
+        created.append((node.get_parameter('profile').value, node.get_parameter('mode').value))
+        return node
+
+    summary = run_scenario(short_drive, None, tcu_factory=factory, profile='high', mode='sport', context=ros_context,
+                           plant_overrides={'end_time_s': 0.05})
+    assert created == [('high', 'sport')] and (summary.tcu_profile, summary.tcu_mode) == ('high', 'sport')
+
+
+def test_missing_tcu_node_is_reported_not_faked(monkeypatch, short_drive):
+    monkeypatch.setattr(runner, 'DEFAULT_TCU', 'dct_tcu.no_such_module:TcuNode')
+    with pytest.raises(TcuUnavailableError, match=r'no TCU node: .*cannot import dct_tcu\.no_such_module.*none is '
+                                                  r'faked.*--tcu MODULE:CLASS'):
+        run_scenario(short_drive, None)
+    with pytest.raises(TcuUnavailableError, match="has no 'Missing'"):
+        runner.load_factory('dct_scenarios.runner:Missing')
+    with pytest.raises(TcuUnavailableError, match='expected MODULE:NAME'):
+        runner.load_factory('just_a_module')
+
+
+class TcuWithoutParameters(Node):
+    def __init__(self, **kwargs):
+        super().__init__('bare_tcu', **kwargs)
+
+
+class SilentTcu(StandInTcu):
+    def _on_state(self, data):
+        pass
+
+
+def test_a_tcu_without_the_profile_parameter_is_refused(ros_context, short_drive):
+    with pytest.raises(RunError, match=r"declares no parameter 'profile' or 'mode': cannot apply profile 'optimal'"):
+        run_scenario(short_drive, None, tcu_factory=TcuWithoutParameters, context=ros_context)
+
+
+def test_a_stalled_lockstep_is_reported(ros_context, short_drive, tmp_path):
+    out = tmp_path / 'stalled.mcap'
+    with pytest.raises(RunError, match=r'lockstep stalled at t = 0\.010 s .*no command from the TCU node'):
+        run_scenario(short_drive, out, tcu_factory=SilentTcu, context=ros_context, stall_timeout_s=0.5)
+    messages, _connections = read_with_rosbags(out)                   # finished cleanly all the same
+    assert len(messages[topics.PLANT_STATE]) >= 1 and len(messages[topics.TCU_COMMAND]) == 0
+
+
+def test_ctrl_c_ends_the_run_with_a_finished_recording(ros_context, write_scenario, tmp_path):
+    from .conftest import SHORT_DRIVE
+
+    def progress(sim_s, _end_s, _wall_s):
+        raise KeyboardInterrupt                      # as Ctrl-C would, at the first progress report
+
+    long_drive = write_scenario(SHORT_DRIVE.replace('end_time_s: 0.8', 'end_time_s: 600.0'), 'long_drive')
+    out = tmp_path / 'interrupted.mcap'
+    summary = run_scenario(long_drive, out, tcu_factory=StandInTcu, context=ros_context, progress=progress)
+    assert summary.interrupted and 0 < summary.steps < 60000
+    messages, _connections = read_with_rosbags(out)
+    assert len(messages[topics.PLANT_STATE]) == summary.messages[topics.PLANT_STATE] >= 1
+
+
+def test_drive_gear_of_a_state():
+    from types import SimpleNamespace
+
+    def state(c1, c2, t1=0.0, t2=0.0):
+        return SimpleNamespace(clutch1_state=c1, clutch2_state=c2, odd_gear_engaged=3, even_gear_engaged=4,
+                               clutch1_torque_nm=t1, clutch2_torque_nm=t2)
+
+    assert runner.drive_gear(state(2, 0)) == 3 and runner.drive_gear(state(0, 2)) == 4
+    assert runner.drive_gear(state(1, 1, 10.0, 50.0)) == 4 and runner.drive_gear(state(0, 1)) == 4
+    assert runner.drive_gear(state(0, 0)) == 0
