@@ -11,8 +11,14 @@ defaults set here keep all DDS traffic inside the process:
 They are set with ``os.environ.setdefault`` when this module is imported, before
 anything imports rclpy; a value already exported by the caller is kept.
 
-The work itself lives in :mod:`dct_scenarios.plant_drive`, imported lazily inside
-the subcommand handlers so that this module imports without it.
+The work itself lives in :mod:`dct_scenarios.plant_drive` (``demo``, ``bench``),
+:mod:`dct_scenarios.scenario` (``list``) and :mod:`dct_scenarios.runner` (``run``),
+imported lazily inside the subcommand handlers so that this module imports without
+them (and without rclpy).
+
+Exit codes of ``run``: 0 done, 1 the run failed (no TCU node, a stalled lockstep, a
+node that cannot start), 2 a usage error (unknown scenario, malformed scenario file),
+130 interrupted (Ctrl-C or SIGTERM; the recording is finished all the same).
 """
 
 import os
@@ -89,6 +95,94 @@ def _cmd_bench(args):
     return int(module.bench_plant_only(as_json=args.json))
 
 
+def _cmd_list(args):
+    from dct_scenarios.scenario import ScenarioError, list_scenarios
+
+    try:
+        names = list_scenarios()
+    except ScenarioError as error:
+        print(f'dct-sim list: {error}', file=sys.stderr)
+        return 1
+    for name in names:
+        print(name)
+    return 0
+
+
+class _Progress:
+    """The progress line of ``dct-sim run``: a bar redrawn in place on a terminal, else a line every 2 s."""
+
+    WIDTH = 24
+
+    def __init__(self, stream=None):
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
+        self._last_line = -1e9
+        self._drawn = False
+
+    def __call__(self, sim_s, end_s, wall_s):
+        fraction = min(1.0, sim_s / end_s) if end_s > 0 else 1.0
+        rtf = sim_s / wall_s if wall_s > 0 else float('inf')
+        filled = round(fraction * self.WIDTH)
+        text = (f'[{"#" * filled}{"." * (self.WIDTH - filled)}] {sim_s:7.2f} / {end_s:.2f} s simulated, '
+                f'{rtf:5.1f}x real time')
+        if self.tty:
+            self.stream.write('\r' + text)
+            self._drawn = True
+        elif wall_s - self._last_line >= 2.0 or fraction >= 1.0:
+            self.stream.write(text + '\n')
+            self._last_line = wall_s
+        self.stream.flush()
+
+    def end(self):
+        if self.tty and self._drawn:
+            self.stream.write('\n')
+            self.stream.flush()
+            self._drawn = False
+
+
+def _cmd_run(args):
+    import signal
+
+    from dct_scenarios.recorder import default_output
+    from dct_scenarios.scenario import ScenarioError, load_scenario
+
+    try:
+        scenario = load_scenario(args.scenario)
+    except ScenarioError as error:
+        print(f'dct-sim run: {error}', file=sys.stderr)
+        return 2
+    from dct_scenarios.runner import RunError, TcuUnavailableError, load_factory, run_scenario
+
+    try:
+        factory = load_factory(args.tcu) if args.tcu else None
+    except TcuUnavailableError as error:
+        print(f'dct-sim run: {error}', file=sys.stderr)
+        return 1
+    output = None if args.no_record else Path(args.out or default_output(scenario.name))
+
+    def terminate(_signum, _frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    progress = _Progress()
+    try:
+        summary = run_scenario(scenario, output, tcu_factory=factory, profile=args.profile, mode=args.mode,
+                               progress=None if args.quiet else progress,
+                               log_level='info' if args.verbose else 'warn')
+    except (ScenarioError, RunError) as error:
+        progress.end()
+        print(f'dct-sim run: {error}', file=sys.stderr)
+        return 1
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    progress.end()
+    print('\n'.join(summary.lines()))
+    if summary.interrupted:
+        print('dct-sim run: interrupted; the recording was finished up to there', file=sys.stderr)
+        return 130
+    return 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='dct-sim',
@@ -109,6 +203,26 @@ def build_parser():
                        help='benchmark the physics core alone, without ROS (required for now)')
     bench.add_argument('--json', action='store_true', help='print the result as JSON')
     bench.set_defaults(func=_cmd_bench)
+
+    listing = sub.add_parser('list', help='list the scenario names, one a line',
+                             description='Print the names of the shipped scenarios, one a line.')
+    listing.set_defaults(func=_cmd_list)
+
+    run = sub.add_parser(
+        'run', help='run a scenario closed loop and record it to MCAP',
+        description='Run a scenario closed loop (plant, scenario driver, TCU, recorder in this process, '
+                    'lockstep) to its end time, recording every topic to MCAP.')
+    run.add_argument('scenario', metavar='SCENARIO', help="a name from 'dct-sim list' or a scenario .yaml file")
+    run.add_argument('--out', metavar='FILE.mcap', help='the recording (default runs/<scenario>.mcap)')
+    run.add_argument('--profile', metavar='NAME', help="TCU profile, instead of the scenario's tcu_profile")
+    run.add_argument('--mode', metavar='NAME', help="TCU mode, instead of the scenario's tcu_mode")
+    run.add_argument('--tcu', metavar='MODULE:CLASS',
+                     help='the TCU node (a module or a .py file, and a Node class or factory); default '
+                          'dct_tcu.tcu_node:TcuNode')
+    run.add_argument('--no-record', action='store_true', help='run without writing a recording')
+    run.add_argument('--quiet', action='store_true', help='no progress line')
+    run.add_argument('--verbose', action='store_true', help="show the nodes' ROS log messages (INFO and up)")
+    run.set_defaults(func=_cmd_run)
     return parser
 
 

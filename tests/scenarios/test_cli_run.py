@@ -1,0 +1,104 @@
+"""dct-sim list and dct-sim run: output, exit codes and messages; Ctrl-C and SIGKILL leave usable files."""
+
+import os
+import signal
+import subprocess
+import sys
+import sysconfig
+import time
+from pathlib import Path
+
+import pytest
+
+from dct_scenarios.scenario import list_scenarios
+
+from .conftest import SHORT_DRIVE, STANDIN_TCU_SPEC
+from .recordings import read_with_rosbags
+
+DCT_SIM = Path(sysconfig.get_path('scripts')) / 'dct-sim'
+
+
+def _run(*args, cwd=None, timeout=120):
+    return subprocess.run([str(DCT_SIM), *map(str, args)], capture_output=True, text=True, timeout=timeout,
+                          cwd=cwd, env=dict(os.environ))
+
+
+def test_list_prints_the_scenario_names_one_a_line():
+    result = _run('list')
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines() == list_scenarios()
+    assert 'paper_wot' in result.stdout.splitlines()
+
+
+def test_run_records_to_runs_by_default_with_progress_and_summary(short_drive, tmp_path):
+    result = _run('run', short_drive, '--tcu', STANDIN_TCU_SPEC, '--profile', 'low', cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    out = tmp_path / 'runs' / 'short_drive.mcap'
+    assert out.is_file()
+    assert 'simulated' in result.stderr and 'real time' in result.stderr          # the progress line
+    assert '[INFO]' not in result.stderr                                           # node logs at WARN
+    summary = result.stdout
+    assert 'scenario short_drive: 0.80 s simulated' in summary and 'x real time' in summary
+    assert 'profile low' in summary and 'in gear 1' in summary
+    assert 'recorded' in summary and '/dct/plant/state 80' in summary
+    messages, _connections = read_with_rosbags(out)
+    assert len(messages['/dct/plant/state']) == 80
+
+
+def test_run_failures_exit_non_zero_with_a_clear_message(write_scenario, tmp_path):
+    result = _run('run', 'no_such_scenario')
+    assert result.returncode == 2
+    assert "unknown scenario 'no_such_scenario'" in result.stderr and 'paper_wot' in result.stderr
+    bad = write_scenario(SHORT_DRIVE.replace('brake: 0.0', 'brake: 1.5'), 'bad_drive')
+    result = _run('run', bad, '--tcu', STANDIN_TCU_SPEC)
+    assert result.returncode == 2
+    assert 'bad_drive.yaml:8: inputs.brake: value 1.5 is outside [0, 1]' in result.stderr
+    result = _run('run', 'paper_wot', '--tcu', 'dct_tcu.no_such_module:TcuNode', '--out', tmp_path / 'x.mcap')
+    assert result.returncode == 1
+    assert 'cannot import dct_tcu.no_such_module' in result.stderr
+    assert not (tmp_path / 'x.mcap').exists()
+
+
+def _start_long_run(write_scenario, tmp_path):
+    long_drive = write_scenario(SHORT_DRIVE.replace('end_time_s: 0.8', 'end_time_s: 3000.0'), 'long_drive')
+    out = tmp_path / 'long.mcap'
+    child = subprocess.Popen([str(DCT_SIM), 'run', str(long_drive), '--tcu', STANDIN_TCU_SPEC, '--out', str(out)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ))
+    deadline = time.monotonic() + 60
+    # Wait until chunks are on disk: the recorder writes one at least every second.
+    while not (out.is_file() and out.stat().st_size > 200_000) and time.monotonic() < deadline:
+        assert child.poll() is None, child.communicate()
+        time.sleep(0.05)
+    return child, out
+
+
+def test_ctrl_c_finishes_the_recording(write_scenario, tmp_path):
+    child, out = _start_long_run(write_scenario, tmp_path)
+    child.send_signal(signal.SIGINT)
+    stdout, stderr = child.communicate(timeout=30)
+    assert child.returncode == 130, stderr
+    assert 'interrupted' in stdout and 'interrupted' in stderr
+    messages, connections = read_with_rosbags(out)                    # footer, summary, index: all there
+    assert len(messages['/dct/plant/state']) > 1000
+    assert connections['/dct/plant/state'].msgcount == len(messages['/dct/plant/state'])
+
+
+def test_sigkill_leaves_every_written_chunk_readable(write_scenario, tmp_path):
+    from mcap.records import Channel, Chunk, Message
+    from mcap.stream_reader import StreamReader, breakup_chunk
+
+    child, out = _start_long_run(write_scenario, tmp_path)
+    child.send_signal(signal.SIGKILL)
+    child.communicate(timeout=30)
+    chunks = []
+    with open(out, 'rb') as stream:
+        with pytest.raises(Exception):                                # the file ends without a footer
+            for record in StreamReader(stream, validate_crcs=True, emit_chunks=True).records:
+                if isinstance(record, Chunk):
+                    chunks.append(record)
+    records = [r for chunk in chunks for r in breakup_chunk(chunk, validate_crc=True)]
+    (state_channel,) = [r.id for r in records if isinstance(r, Channel) and r.topic == '/dct/plant/state']
+    states = [r for r in records if isinstance(r, Message) and r.channel_id == state_channel]
+    assert len(chunks) >= 1 and states
+    sequences = [m.sequence for m in states]
+    assert sequences == list(range(1, len(sequences) + 1))
