@@ -141,8 +141,6 @@ class _Progress:
 
 
 def _cmd_run(args):
-    import signal
-
     from dct_scenarios.recorder import default_output
     from dct_scenarios.scenario import ScenarioError, load_scenario
 
@@ -159,13 +157,9 @@ def _cmd_run(args):
         print(f'dct-sim run: {error}', file=sys.stderr)
         return 1
     output = None if args.no_record else Path(args.out or default_output(scenario.name))
-
-    def terminate(_signum, _frame):
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, terminate)
     progress = _Progress()
     try:
+        # Ctrl-C and SIGTERM end the run early; the runner finishes the recording and returns.
         summary = run_scenario(scenario, output, tcu_factory=factory, profile=args.profile, mode=args.mode,
                                progress=None if args.quiet else progress,
                                log_level='info' if args.verbose else 'warn')
@@ -173,8 +167,6 @@ def _cmd_run(args):
         progress.end()
         print(f'dct-sim run: {error}', file=sys.stderr)
         return 1
-    finally:
-        signal.signal(signal.SIGTERM, previous)
     progress.end()
     print('\n'.join(summary.lines()))
     if summary.interrupted:

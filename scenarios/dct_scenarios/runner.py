@@ -31,6 +31,8 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import os
+import signal
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -169,7 +171,8 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
     extra plant node parameters (name -> value). ``log_level`` (e.g. ``'warn'``): the nodes' ROS log
     level, for a context made here. Raises :class:`ScenarioError` (malformed scenario),
     :class:`TcuUnavailableError`, :class:`RunError` (stalled lockstep, a node that cannot start).
-    Ctrl-C (``KeyboardInterrupt``) ends the run early: the recording is finished and the summary, with
+    Ctrl-C or SIGTERM (from the main thread: handled as a flag during the run) and a
+    ``KeyboardInterrupt`` end the run early: the recording is finished and the summary, with
     ``interrupted`` set, returned.
     """
     if not isinstance(scenario, Scenario):
@@ -246,7 +249,10 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
         start = time.monotonic()
         interrupted = False
         try:
-            _spin_to_end(executor, waker, plant, driver, scenario, start, progress, stall_timeout_s)
+            with _Interrupt() as interrupt:
+                _spin_to_end(executor, waker, plant, driver, scenario, start, progress, stall_timeout_s,
+                             lambda: interrupt.requested or not context.ok())
+                interrupted = not plant.done
         except KeyboardInterrupt:
             interrupted = True
         wall = time.monotonic() - start
@@ -312,10 +318,41 @@ class _Waker:
         executor.spin_until_future_complete(self.future, timeout_sec=4 * self.period_s)
 
 
-def _spin_to_end(executor, waker, plant, driver, scenario, start, progress, stall_timeout_s):
+class _Interrupt:
+    """While running: SIGINT and SIGTERM only set :attr:`requested`; the loop sees it at its next tick.
+
+    An exception raised by the default handler inside a callback that C++ is calling would surface as
+    an unrelated error, so the signal is turned into a flag instead. Only from the main thread, and only
+    for a signal with a Python-level handler (one that is ignored, or handled by rclpy in C, is left).
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self):
+        self.requested = False
+        self._previous = {}
+
+    def _handle(self, _signum, _frame):
+        self.requested = True
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for number in self.SIGNALS:
+                current = signal.getsignal(number)
+                if current is not None and current is not signal.SIG_IGN:
+                    self._previous[number] = signal.signal(number, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+        return False
+
+
+def _spin_to_end(executor, waker, plant, driver, scenario, start, progress, stall_timeout_s, stop_requested):
     last_steps, last_change = plant.steps, start
     next_progress = start + PROGRESS_PERIOD_S
-    while not plant.done:
+    while not plant.done and not stop_requested():
         waker.spin(executor)
         now = time.monotonic()
         if plant.steps != last_steps:

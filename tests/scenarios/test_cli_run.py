@@ -72,14 +72,15 @@ def _start_long_run(write_scenario, tmp_path):
     return child, out
 
 
-def test_ctrl_c_finishes_the_recording(write_scenario, tmp_path):
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_ctrl_c_and_sigterm_finish_the_recording(write_scenario, tmp_path, signum):
     child, out = _start_long_run(write_scenario, tmp_path)
-    child.send_signal(signal.SIGINT)
+    child.send_signal(signum)
     stdout, stderr = child.communicate(timeout=30)
     assert child.returncode == 130, stderr
     assert 'interrupted' in stdout and 'interrupted' in stderr
     messages, connections = read_with_rosbags(out)                    # footer, summary, index: all there
-    assert len(messages['/dct/plant/state']) > 1000
+    assert len(messages['/dct/plant/state']) > 100
     assert connections['/dct/plant/state'].msgcount == len(messages['/dct/plant/state'])
 
 

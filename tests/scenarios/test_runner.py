@@ -126,11 +126,18 @@ def test_a_stalled_lockstep_is_reported(ros_context, short_drive, tmp_path):
     assert len(messages[topics.PLANT_STATE]) >= 1 and len(messages[topics.TCU_COMMAND]) == 0
 
 
-def test_ctrl_c_ends_the_run_with_a_finished_recording(ros_context, write_scenario, tmp_path):
+@pytest.mark.parametrize('how', ['SIGINT', 'KeyboardInterrupt'])
+def test_ctrl_c_ends_the_run_with_a_finished_recording(ros_context, write_scenario, tmp_path, how):
+    import os
+    import signal
+
     from .conftest import SHORT_DRIVE
 
     def progress(sim_s, _end_s, _wall_s):
-        raise KeyboardInterrupt                      # as Ctrl-C would, at the first progress report
+        if how == 'SIGINT':
+            os.kill(os.getpid(), signal.SIGINT)      # Ctrl-C, at the first progress report
+        else:
+            raise KeyboardInterrupt
 
     long_drive = write_scenario(SHORT_DRIVE.replace('end_time_s: 0.8', 'end_time_s: 600.0'), 'long_drive')
     out = tmp_path / 'interrupted.mcap'
@@ -138,6 +145,7 @@ def test_ctrl_c_ends_the_run_with_a_finished_recording(ros_context, write_scenar
     assert summary.interrupted and 0 < summary.steps < 60000
     messages, _connections = read_with_rosbags(out)
     assert len(messages[topics.PLANT_STATE]) == summary.messages[topics.PLANT_STATE] >= 1
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler    # the handler is given back
 
 
 def test_drive_gear_of_a_state():

@@ -1,0 +1,11 @@
+"""Pure-Python TCU logic core (no rclpy): shift schedule, decision logic, shift state machine, pressure
+profiles, launch and protection (Kulkarni, Shim, Zhang 2007, §5). ``Tcu`` is the entry point."""
+
+from .calibration import Calibration, CalibrationError, load_calibration
+from .protection import Fault
+from .shift_record import ShiftRecord
+from .signals import TcuInputs, TcuOutput, from_plant_state
+from .tcu import Tcu, TcuStatus
+
+__all__ = ['Calibration', 'CalibrationError', 'Fault', 'ShiftRecord', 'Tcu', 'TcuInputs', 'TcuOutput',
+           'TcuStatus', 'from_plant_state', 'load_calibration']

@@ -1,0 +1,134 @@
+"""What the TCU senses and what it commands, as plain dataclasses (SI units).
+
+``TcuInputs`` holds only what a real TCU can measure or read from the vehicle bus: the engine ECU's speed
+and torque, the two input-shaft speed sensors (hollow/odd, solid/even), the output-shaft and wheel speed
+sensors, the four shift-sleeve position sensors, the two clutch pressure sensors and the driver's controls.
+It deliberately has no plant truth such as the clutch lock state: lock-up is detected from speeds.
+
+The message contract (``dct_msgs_py``) can fill the same dataclass from ``/dct/plant/state`` plus
+``/dct/driver/pedals``; ``from_plant_state`` does it from the plant core's ``PlantState`` for tests and
+batch runs. Every field is a float, an int, a bool, a str or a tuple of four floats, and has a default, so a
+converter can set them by name.
+
+``TcuOutput`` is the command of one step; its fields match ``dct_msgs_py.conversions.TcuCommand`` and the
+plant's ``PlantInputs`` field for field (``clutch1_pressure_pa`` ... ``torque_reduction_nm``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from .gears import engaged_gears
+
+SELECTOR_POSITIONS = ('P', 'R', 'N', 'D', 'M')
+
+
+@dataclass
+class TcuInputs:
+    """One sample of everything the TCU reads (one control step)."""
+
+    time_s: float = 0.0                        # sample time of the speed/pressure sensors (s)
+    engine_speed_radps: float = 0.0            # crankshaft speed from the engine ECU
+    engine_torque_nm: float = 0.0              # actual engine torque from the ECU (after any TCU reduction)
+    odd_shaft_speed_radps: float = 0.0         # hollow input shaft (gears 1 3 5, clutch CL1)
+    even_shaft_speed_radps: float = 0.0        # solid input shaft (gears 2 4 6 R, clutch CL2)
+    output_speed_radps: float = 0.0            # transmission output, axle frame (wheel speed when rigid)
+    wheel_speed_radps: float = 0.0             # driven-wheel speed (ABS sensors)
+    vehicle_speed_mps: float = 0.0             # vehicle speed from the bus (informative; the TCU uses output speed)
+    # Sleeve position sensors SYN13, SYN24, SYN5R, SYN6: -1 .. +1, +-0.5 while synchronizing.
+    sleeve_positions: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    clutch1_pressure_pa: float = 0.0           # applied pressure sensors
+    clutch2_pressure_pa: float = 0.0
+    throttle: float = 0.0                      # accelerator pedal 0..1
+    brake: float = 0.0                         # brake pedal 0..1
+    selector: str = 'D'                        # P R N D M
+    paddle_up: bool = False                    # levels; the TCU acts on rising edges
+    paddle_down: bool = False
+    pedals_time_s: float | None = None         # time the pedal sample belongs to; None: same as time_s
+
+    @property
+    def odd_gear_engaged(self) -> int:
+        """Gear meshed on the odd shaft per the sleeve sensors (0 none)."""
+        return engaged_gears(self.sleeve_positions)[0]
+
+    @property
+    def even_gear_engaged(self) -> int:
+        """Gear meshed on the even shaft per the sleeve sensors (0 none, -1 reverse)."""
+        return engaged_gears(self.sleeve_positions)[1]
+
+    def shaft_speed(self, shaft: str) -> float:
+        return self.odd_shaft_speed_radps if shaft == 'odd' else self.even_shaft_speed_radps
+
+    def applied_pressure(self, clutch: int) -> float:
+        return self.clutch1_pressure_pa if clutch == 1 else self.clutch2_pressure_pa
+
+    def problems(self) -> list[str]:
+        """Fields that are not finite numbers or out of their range, as 'field: value' strings."""
+        bad = []
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == 'selector':
+                if value not in SELECTOR_POSITIONS:
+                    bad.append(f'selector: {value!r} is not one of {SELECTOR_POSITIONS}')
+            elif f.name in ('paddle_up', 'paddle_down'):
+                if not isinstance(value, (bool, int)):
+                    bad.append(f'{f.name}: {value!r} is not a bool')
+            elif f.name == 'sleeve_positions':
+                if len(value) != 4 or not all(_finite(v) and -1.5 <= v <= 1.5 for v in value):
+                    bad.append(f'sleeve_positions: {value!r} is not four finite positions in [-1, 1]')
+            elif f.name == 'pedals_time_s':
+                if value is not None and not _finite(value):
+                    bad.append(f'pedals_time_s: {value!r} is not finite')
+            elif not _finite(value):
+                bad.append(f'{f.name}: {value!r} is not a finite number')
+        for name in ('throttle', 'brake'):
+            value = getattr(self, name)
+            if _finite(value) and not 0.0 <= value <= 1.0:
+                bad.append(f'{name}: {value!r} is outside [0, 1]')
+        for name in ('clutch1_pressure_pa', 'clutch2_pressure_pa'):
+            value = getattr(self, name)
+            if _finite(value) and value < -1e5:
+                bad.append(f'{name}: {value!r} is negative')
+        return bad
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+@dataclass
+class TcuOutput:
+    """The TCU's command of one step (fields as ``dct_msgs_py`` ``TcuCommand`` and the plant's inputs)."""
+
+    clutch1_pressure_pa: float = 0.0           # CL1 apply pressure command (Pa)
+    clutch2_pressure_pa: float = 0.0           # CL2 apply pressure command (Pa)
+    odd_gear_target: int = 0                   # 0, 1, 3, 5
+    even_gear_target: int = 0                  # 0, 2, 4, 6, -1 (reverse)
+    torque_reduction_nm: float = 0.0           # engine torque reduction request to the ECU (N m, >= 0)
+
+
+OUTPUT_FIELDS = tuple(f.name for f in fields(TcuOutput))
+
+
+def from_plant_state(state, throttle: float = 0.0, brake: float = 0.0, selector: str = 'D',
+                     paddle_up: bool = False, paddle_down: bool = False) -> TcuInputs:
+    """``TcuInputs`` from the plant core's ``PlantState`` (duck-typed: no dct_plant import) plus pedals.
+
+    Only sensed quantities are copied; the plant's clutch states, slips and torques are not.
+    """
+    return TcuInputs(
+        time_s=state.time_s,
+        engine_speed_radps=state.engine_speed_radps,
+        engine_torque_nm=state.engine_torque_nm,
+        odd_shaft_speed_radps=state.hollow_shaft_speed_radps,
+        even_shaft_speed_radps=state.solid_shaft_speed_radps,
+        output_speed_radps=state.output_speed_radps,
+        wheel_speed_radps=state.wheel_speed_radps,
+        vehicle_speed_mps=state.vehicle_speed_mps,
+        sleeve_positions=tuple(state.sleeve_positions),
+        clutch1_pressure_pa=state.clutch1_pressure_pa,
+        clutch2_pressure_pa=state.clutch2_pressure_pa,
+        throttle=throttle, brake=brake, selector=selector,
+        paddle_up=paddle_up, paddle_down=paddle_down,
+    )
