@@ -14,7 +14,7 @@ from dct_tcu.logic.calibration import load_calibration
 from dct_tcu.logic.clutch_model import ClutchModel
 from dct_tcu.logic.protection import FaultManager, ClutchThermal, limp_home_mode
 
-from .closed_loop import Pedals, drive, make_plant
+from .closed_loop import make_plant
 
 CAL = load_calibration()
 P = CAL.main.protection

@@ -3,7 +3,7 @@ reverse, rolling engagement, status, shift records, determinism."""
 
 from __future__ import annotations
 
-from dct_tcu.logic import Tcu, TcuInputs, TcuOutput, from_plant_state
+from dct_tcu.logic import Tcu, from_plant_state, from_state_and_pedals
 from dct_tcu.logic.signals import OUTPUT_FIELDS
 
 from .closed_loop import Pedals, drive, make_plant
@@ -25,6 +25,17 @@ def test_inputs_from_the_plant_state_carry_only_sensed_quantities():
     assert inputs.engine_torque_nm == state.engine_torque_nm and inputs.throttle == 0.4
     assert (inputs.selector, inputs.paddle_up, inputs.paddle_down) == ('M', True, False)
     assert not hasattr(inputs, 'clutch1_state') and inputs.problems() == []
+
+
+def test_inputs_from_the_contracts_decoded_messages():
+    from dct_msgs_py.conversions import (Pedals as ContractPedals, joint_state_to_plant_state,
+                                         plant_state_to_joint_state)
+    plant = make_plant(speed_mps=10.0, odd_gear=3, clutch1_locked=True)
+    state = plant.state()
+    decoded = joint_state_to_plant_state(plant_state_to_joint_state(state, 10_000_000))
+    pedals = ContractPedals(throttle=0.3, brake=0.0, selector='D', paddle_up=True)
+    inputs = from_state_and_pedals(decoded, pedals, pedals_time_s=decoded.time_s)
+    assert inputs == from_plant_state(state, 0.3, 0.0, 'D', True, False, state.time_s)
 
 
 def test_park_and_neutral_open_both_clutches_and_preselect_first_and_second():

@@ -28,8 +28,6 @@ from typing import Any, Mapping
 
 import yaml
 
-from .tables import Curve
-
 MAIN_FILE = 'tcu.yaml'
 UPSHIFTS = ('1-2', '2-3', '3-4', '4-5', '5-6')
 DOWNSHIFTS = ('2-1', '3-2', '4-3', '5-4', '6-5')
@@ -573,6 +571,3 @@ def load_calibration(path: str | Path | None = None) -> Calibration:
             raise CalibrationError(f'{main_path.name}: defaults.{what}: value {name!r} is not one of {sorted(table)}')
     return Calibration(main, schedules, shift_profiles, launch_profiles, str(main_path))
 
-
-def curve(xs, ys) -> Curve:
-    return Curve(xs, ys)

@@ -30,9 +30,10 @@ while they last and clear after ``recovery_time_s`` of good inputs; OVERTEMP fau
 has cooled to ``recover_temperature_c``; every other fault is latched until ``Tcu.reset_faults()``. The
 active faults select the limp-home mode:
 
-* faults on one half only -> ``limp_home = 'odd'`` or ``'even'``: the healthy half drives in a fixed gear
-  (the present gear if it is on that half, else ``limp_odd_gear`` / ``limp_even_gear``), engaged and
-  launched through the launch controller; no shifts; the failed half's clutch stays open;
+* faults on one half only -> ``limp_home = 'odd'`` or ``'even'``: the healthy half drives in one fixed gear
+  (``limp_odd_gear`` = 3rd / ``limp_even_gear`` = 2nd), engaged, launched and re-engaged by the launch
+  controller (the clutch slips below the launch speed); no shifts; the failed half's clutch is held open
+  and its sleeves go to neutral; reverse only while the even half is healthy;
 * faults on both halves, or an INPUT fault -> ``limp_home = 'neutral'``: both clutches open.
 
 Guards that are not faults: over-rev (forced upshift, refused downshifts, see ``shift_schedule``), stall
@@ -239,7 +240,8 @@ class Plausibility:
 
     def __init__(self, cal: ProtectionCalibration) -> None:
         self.cal = cal
-        self.shaft = {'odd': PersistenceCheck(cal.plausibility_time_s), 'even': PersistenceCheck(cal.plausibility_time_s)}
+        self.shaft = {'odd': PersistenceCheck(cal.plausibility_time_s),
+                      'even': PersistenceCheck(cal.plausibility_time_s)}
         self.clutch = {1: PersistenceCheck(cal.plausibility_time_s), 2: PersistenceCheck(cal.plausibility_time_s)}
         self.pressure = {1: PersistenceCheck(cal.pressure_fault_time_s), 2: PersistenceCheck(cal.pressure_fault_time_s)}
 

@@ -13,9 +13,12 @@ One ``ClutchToClutchShift`` runs one gear change between the two shafts. Its pha
                the on-coming reaches its critical capacity (no tie-up) and is held above its own critical
                capacity before that (no flare). The speed ratio does not change yet (Fig. 5).
 ``inertia``    the speed change, closed loop on slip: the controlling clutch's torque is the feed-forward
-               T_e - I_e d(slip_target)/dt (times the profile's ``multiplier`` curve) plus a PI correction
-               on the slip error, with limited authority; upshifts under power also request an engine
-               torque reduction (Fig. 5) from the profile's ``torque_reduction`` curve.
+               T_e - I_e (d(slip_target)/dt + d(shaft speed)/dt) (times the profile's ``multiplier``
+               curve) plus a PI correction on the slip error, with limited authority. The planned slip
+               falls from its value at the phase start to zero over ``inertia_time_per_slip_s`` x slip,
+               with a soft onset and a parabolic landing (``slip_trajectory``). Upshifts under power also
+               request an engine torque reduction (Fig. 5) from the profile's ``torque_reduction`` curve,
+               ramped out over the landing so the engine torque is back at lock-up.
 ``complete``   lock-up detected: the on-coming slip stayed within ``lock_slip_radps`` for ``lock_count``
                samples, or crossed zero (the paper's counter, Fig. 5 "end of shift"). The on-coming ramps to
                its hold pressure and the torque reduction ramps out; then the ratio is checked (engine and
@@ -53,7 +56,13 @@ torque every step, so the shift carries on as a power-off upshift (``power_chang
 
 Speeds: the slip of a clutch is engine speed minus its input-shaft speed (both sensed); the engine-side
 inertia ``vehicle.engine_inertia_kgm2`` is the crank plus the input shaft, which the slipping clutch
-decelerates as one body (the input-shaft spring is stiff against the shift's time scale).
+decelerates as one body (the input-shaft spring is stiff against the shift's time scale). The input-shaft
+sensors ring with the light output group (~35 Hz on the lightly damped output shaft), so the slip
+controllers and the crossing test of the lock-up detection use each shaft's speed as the wheels see it
+(gear ratio x final drive x wheel speed); the "slip within the band for N samples" test uses the sensors.
+A speed-first shift cuts the off-going torque to (1 - KICK) T_e for KICK_S at the start of the speed
+phase so the clutch breaks away cleanly; at lock-up the on-coming starts the completion ramp at no less
+than COMPLETE_MARGIN x its static critical pressure (the off-going has just been released).
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass, field
 
 @dataclass
 class ShiftRecord:
-    kind: str                      # 'power_on_upshift', 'power_off_upshift', 'power_on_downshift', 'power_off_downshift'
+    kind: str                      # power_on_upshift, power_off_upshift, power_on_downshift, power_off_downshift
     trigger: str                   # 'schedule', 'coast', 'kickdown', 'brake', 'overrev', 'lug', 'manual'
     from_gear: int
     to_gear: int

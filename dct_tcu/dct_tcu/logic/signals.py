@@ -17,7 +17,7 @@ plant's ``PlantInputs`` field for field (``clutch1_pressure_pa`` ... ``torque_re
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 
 from .gears import engaged_gears
 
@@ -112,7 +112,8 @@ OUTPUT_FIELDS = tuple(f.name for f in fields(TcuOutput))
 
 
 def from_plant_state(state, throttle: float = 0.0, brake: float = 0.0, selector: str = 'D',
-                     paddle_up: bool = False, paddle_down: bool = False) -> TcuInputs:
+                     paddle_up: bool = False, paddle_down: bool = False,
+                     pedals_time_s: float | None = None) -> TcuInputs:
     """``TcuInputs`` from the plant core's ``PlantState`` (duck-typed: no dct_plant import) plus pedals.
 
     Only sensed quantities are copied; the plant's clutch states, slips and torques are not.
@@ -130,5 +131,12 @@ def from_plant_state(state, throttle: float = 0.0, brake: float = 0.0, selector:
         clutch1_pressure_pa=state.clutch1_pressure_pa,
         clutch2_pressure_pa=state.clutch2_pressure_pa,
         throttle=throttle, brake=brake, selector=selector,
-        paddle_up=paddle_up, paddle_down=paddle_down,
+        paddle_up=paddle_up, paddle_down=paddle_down, pedals_time_s=pedals_time_s,
     )
+
+
+def from_state_and_pedals(state, pedals, pedals_time_s: float | None = None) -> TcuInputs:
+    """``TcuInputs`` from a ``PlantState`` and a pedals object with the fields of ``dct_msgs_py``'s
+    ``Pedals`` (throttle, brake, selector, paddle_up, paddle_down), e.g. both decoded from one lockstep step."""
+    return from_plant_state(state, pedals.throttle, pedals.brake, pedals.selector, bool(pedals.paddle_up),
+                            bool(pedals.paddle_down), pedals_time_s)

@@ -139,7 +139,8 @@ class Tcu:
         if upshift is not None:
             self.upshift_profile = ShiftProfile(upshift, sp.upshift[upshift])
         if downshift_power_on is not None:
-            self.downshift_power_on_profile = ShiftProfile(downshift_power_on, sp.downshift_power_on[downshift_power_on])
+            self.downshift_power_on_profile = ShiftProfile(downshift_power_on,
+                                                           sp.downshift_power_on[downshift_power_on])
         if downshift_power_off is not None:
             self.downshift_power_off_profile = ShiftProfile(downshift_power_off,
                                                             sp.downshift_power_off[downshift_power_off])
@@ -394,16 +395,14 @@ class Tcu:
         self.state = ENGAGE
         self.gear = gear
         self._set_target(gear)
+        # The idle shaft holds the next gear ready (the failed half of a limp-home is cleared in step()).
         if gear == REVERSE:
-            self.odd_target = 1 if self.odd_target != 5 else NEUTRAL
+            self.odd_target = 1
         elif shaft_of(gear) == 'odd':
-            if ctx.limp == 'odd':
-                self.even_target = self.even_target if self.even_target != REVERSE else NEUTRAL
-            elif self.even_target in (NEUTRAL, REVERSE):
+            if self.even_target in (NEUTRAL, REVERSE):
                 self.even_target = min(gear + 1, TOP_GEAR)
-        else:
-            if ctx.limp != 'even' and self.odd_target == NEUTRAL:
-                self.odd_target = max(gear - 1, 1)
+        elif self.odd_target == NEUTRAL:
+            self.odd_target = max(gear - 1, 1)
 
     def _set_target(self, gear: int) -> None:
         if shaft_of(gear) == 'odd':
@@ -506,8 +505,12 @@ class Tcu:
             offgoing_pressure_pa=inputs.applied_pressure(1 if off_shaft == 'odd' else 2),
             oncoming_pressure_pa=inputs.applied_pressure(1 if on_shaft == 'odd' else 2),
             throttle=inputs.throttle, speed_mps=ctx.speed, wanted_gear=wanted,
-            offgoing_reference_radps=self.ratios.shaft_speed(from_gear, inputs.wheel_speed_radps) if from_gear else None,
-            oncoming_reference_radps=self.ratios.shaft_speed(to_gear, inputs.wheel_speed_radps) if to_gear else None)
+            offgoing_reference_radps=self._wheel_reference(from_gear, inputs),
+            oncoming_reference_radps=self._wheel_reference(to_gear, inputs))
+
+    def _wheel_reference(self, gear: int, inputs: TcuInputs) -> float | None:
+        """A shaft's speed as the wheels see it (gear ratio x final drive x wheel speed)."""
+        return self.ratios.shaft_speed(gear, inputs.wheel_speed_radps) if gear else None
 
     def _still_wanted(self, ctx: '_Context', from_gear: int, to_gear: int, trigger: str) -> int:
         """The target, or ``from_gear`` when the driver has changed their mind (change-of-mind abort)."""
