@@ -102,3 +102,22 @@ def test_zero_pressure_transmits_zero_torque():
         assert s.clutch1_torque_nm == 0.0 and s.clutch2_torque_nm == 0.0
         assert s.clutch1_state == ClutchState.OPEN and s.clutch2_state == ClutchState.OPEN
         assert abs(s.clutch1_slip_radps) > 1.0
+
+
+@pytest.mark.parametrize('other_gear', [2, 4])
+def test_a_pressure_drop_below_the_carried_torque_breaks_the_clutch_away(other_gear):
+    """Whatever the idle shaft holds: the rounding-level slip a locked clutch leaves must not relock it."""
+    p = table1()
+    plant = DctPlant(p, InitialConditions(speed_mps=14.0, odd_gear=3, even_gear=other_gear, clutch1_locked=True))
+    plant.set_inputs(PlantInputs(throttle=1.0, clutch1_pressure_pa=0.9e6, odd_gear_target=3,
+                                 even_gear_target=other_gear))
+    plant.advance(0.5)
+    low = 0.2e6
+    plant.set_inputs(PlantInputs(throttle=1.0, clutch1_pressure_pa=low, odd_gear_target=3,
+                                 even_gear_target=other_gear))
+    for _ in range(10):
+        plant.advance(0.01)
+        s = plant.state()
+        assert s.clutch1_state == ClutchState.SLIPPING
+        assert s.clutch1_slip_radps > 0.0
+        assert s.clutch1_torque_nm == pytest.approx(friction(p, s.clutch1_slip_radps, low), rel=1e-9)

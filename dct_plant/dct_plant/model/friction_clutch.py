@@ -25,6 +25,20 @@ from enum import IntEnum
 from .parameters import ClutchParameters
 
 
+# A link that was closed keeps a rounding-level residue of slip (~1e-13 rad/s) once it opens; below this
+# speed the direction it broke away in decides, not the residue's sign.
+REST_SPEED_RADPS = 1e-9
+
+
+def sliding_direction(slip_radps: float, fallback: float) -> float:
+    """+1 or -1 by the sign of a clearly non-zero slip, else ``fallback`` (the break-away direction)."""
+    if slip_radps > REST_SPEED_RADPS:
+        return 1.0
+    if slip_radps < -REST_SPEED_RADPS:
+        return -1.0
+    return fallback
+
+
 class ClutchState(IntEnum):
     OPEN = 0
     SLIPPING = 1
@@ -64,12 +78,7 @@ class FrictionClutch:
 
     def slip_torque(self, slip_radps: float) -> float:
         """Torque passed from the input side to the output side while slipping (eq 3, first case)."""
-        if slip_radps > 0.0:
-            direction = 1.0
-        elif slip_radps < 0.0:
-            direction = -1.0
-        else:
-            direction = self.slip_direction
+        direction = sliding_direction(slip_radps, self.slip_direction)
         if direction == 0.0 or self.pressure_pa <= 0.0:
             return 0.0
         return direction * self.params.capacity_constant_m3 * self.friction_coefficient(slip_radps) * self.pressure_pa

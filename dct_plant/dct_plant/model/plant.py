@@ -28,7 +28,7 @@ from .drivetrain import (BLOCK, BLOCK_ANGLE, ENGINE, HOLLOW, INPUT, N_BODIES, N_
                          SPEED0, TWIST_IN, TWIST_OUT, WHEELS, Topology, drivetrain_for)
 from .energy_ledger import EnergyLedger
 from .engine import Engine
-from .friction_clutch import FrictionClutch
+from .friction_clutch import FrictionClutch, sliding_direction
 from .gear_selector import EVEN_GEARS, ODD_GEARS, GearSelector
 from .parameters import PlantParameters, load_parameters
 from .road_load import RoadLoad
@@ -255,7 +255,7 @@ class DctPlant:
         capacity = self._wheel_capacity
         if topology.wheels_held:
             return t1, t2, 0.0, capacity
-        direction = _sign(x[_W]) or self._wheel_direction
+        direction = sliding_direction(x[_W], self._wheel_direction)
         return t1, t2, -direction * capacity, capacity
 
     def _cone(self, shaft_body: int, shaft: str, x: list[float]) -> tuple[float, float, float]:
@@ -348,7 +348,7 @@ class DctPlant:
         for clutch, shaft in ((self.clutch1, _H), (self.clutch2, _S)):
             if clutch.locked or clutch.static_capacity() <= 0.0:
                 continue
-            before = x_old[_I] - x_old[shaft] or clutch.slip_direction
+            before = sliding_direction(x_old[_I] - x_old[shaft], clutch.slip_direction)
             if before * (x[_I] - x[shaft]) <= 0.0:
                 closing.append(clutch.name)
         for shaft, body, slip_before in (('odd', _H, slip_odd), ('even', _S, slip_even)):
@@ -357,7 +357,7 @@ class DctPlant:
                 slip_after = x[body] / self.drivetrain.gear_ratio[sleeve.gear] - self._final_drive * x[_O]
                 if slip_before * slip_after <= 0.0:
                     closing.append(shaft)
-        if not self._wheels_held and (x_old[_W] or self._wheel_direction) * x[_W] <= 0.0:
+        if not self._wheels_held and sliding_direction(x_old[_W], self._wheel_direction) * x[_W] <= 0.0:
             closing.append('wheels')
         return closing
 
