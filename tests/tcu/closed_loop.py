@@ -61,11 +61,8 @@ class Trace:
 
 
 def make_plant(speed_mps: float = 0.0, odd_gear: int = 0, even_gear: int = 0, clutch1_locked: bool = False,
-               clutch2_locked: bool = False, step_s: float | None = None) -> DctPlant:
-    params = load_parameters()
-    if step_s is not None:
-        params = params.replace(integrator={'step_s': step_s})
-    return DctPlant(params, InitialConditions(speed_mps=speed_mps, odd_gear=odd_gear, even_gear=even_gear,
+               clutch2_locked: bool = False) -> DctPlant:
+    return DctPlant(load_parameters(), InitialConditions(speed_mps=speed_mps, odd_gear=odd_gear, even_gear=even_gear,
                                               clutch1_locked=clutch1_locked, clutch2_locked=clutch2_locked))
 
 

@@ -84,7 +84,7 @@ def test_brake_in_third_gives_the_3_2_downshift_of_fig_12():
 
 def test_kickdown_tip_in_gives_a_speed_first_power_on_downshift():
     tcu = Tcu()
-    plant = make_plant(speed_mps=14.0, odd_gear=3, even_gear=2, clutch1_locked=True, step_s=0.001)
+    plant = make_plant(speed_mps=14.0, odd_gear=3, even_gear=2, clutch1_locked=True)
     drive(tcu, plant, lambda t, s, tcu: Pedals(0.15 if t < 2.0 else 1.0), 4.0)
     kick = tcu.shift_records[0]
     assert (kick.from_gear, kick.to_gear, kick.trigger, kick.kind) == (3, 2, 'kickdown', 'power_on_downshift')
@@ -94,7 +94,7 @@ def test_kickdown_tip_in_gives_a_speed_first_power_on_downshift():
 
 def test_lifting_off_during_a_kickdown_aborts_it():
     tcu = Tcu()
-    plant = make_plant(speed_mps=14.0, odd_gear=3, even_gear=2, clutch1_locked=True, step_s=0.001)
+    plant = make_plant(speed_mps=14.0, odd_gear=3, even_gear=2, clutch1_locked=True)
 
     def pedals(t, s, tcu):
         if tcu.status().shift_phase == 'inertia' and not hasattr(pedals, 'lift'):
