@@ -20,15 +20,14 @@ Ctrl-C or SIGTERM and then finishes the file; exit 0, or 1 when the file cannot 
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 
-import rclpy
 from rclpy.node import Node
 
 from dct_msgs_py import qos, topics
 
+from .node_support import declare_parameters, run_main
 from .recorder import COMPRESSIONS, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD_S, McapRecorder, RecorderError
 from .recorder import offered_qos_profiles_yaml
 
@@ -50,18 +49,6 @@ PARAMETERS = {
         description='Wall-clock seconds after which the current chunk is written even if not full: at most '
                     'this much is lost when the process is killed.', read_only=True, float_range=(0.01, 3600.0))),
 }
-
-
-def _descriptor(description, read_only=False, int_range=None, float_range=None):
-    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-
-    descriptor = ParameterDescriptor(description=description, read_only=read_only)
-    if int_range is not None:
-        descriptor.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1], step=1)]
-    if float_range is not None:
-        descriptor.floating_point_range = [FloatingPointRange(from_value=float(float_range[0]),
-                                                              to_value=float(float_range[1]), step=0.0)]
-    return descriptor
 
 
 class RecorderConfigurationError(ValueError):
@@ -107,8 +94,7 @@ class RecorderNode(Node):
             raise
 
     def _configure(self):
-        for name, (default, options) in PARAMETERS.items():
-            self.declare_parameter(name, default, _descriptor(**options))
+        declare_parameters(self, PARAMETERS)
         get = self.get_parameter
         wanted = list(get('topics').value or [])
         unknown = [t for t in wanted if t not in topics.TOPIC_TYPES]
@@ -167,46 +153,10 @@ class RecorderNode(Node):
 
 
 def main(args=None):
-    """``ros2 run dct_scenarios recorder_node --ros-args -p output:=FILE.mcap``: records until Ctrl-C."""
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    from rclpy.context import Context
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.signals import SignalHandlerOptions
-    from rclpy.task import Future
-
-    from .scenario_node import make_executor
-
-    context = Context()
-    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.ALL)
-    logger = rclpy.logging.get_logger(NODE_NAME)
-    node = None
-    code = 0
-    try:
-        try:
-            node = RecorderNode(context=context)
-        except RecorderConfigurationError as error:
-            logger.error(f'cannot start: {error}')
-            return 1
-        executor = make_executor(context)
-        executor.add_node(node)
-        never = Future()
-        try:
-            while context.ok():
-                executor.spin_until_future_complete(never, timeout_sec=0.5)
-        finally:
-            executor.shutdown()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        code = 0
-    finally:
-        if node is not None:
-            try:
-                node.close()
-            except RecorderError as error:
-                logger.error(str(error))
-                code = 1
-            node.destroy_node()
-        context.try_shutdown()
-    return code
+    """``ros2 run dct_scenarios recorder_node --ros-args -p output:=FILE.mcap``: records until Ctrl-C or
+    SIGTERM, then finishes the file; 1 when it cannot start or the file cannot be finished."""
+    return run_main(NODE_NAME, lambda context: RecorderNode(context=context), RecorderConfigurationError, args,
+                    finish=RecorderNode.close)
 
 
 if __name__ == '__main__':

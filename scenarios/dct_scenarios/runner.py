@@ -196,7 +196,8 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
 
     from .recorder import RecorderError
     from .recorder_node import RecorderConfigurationError, RecorderNode
-    from .scenario_node import ScenarioConfigurationError, ScenarioNode, make_executor
+    from .node_support import make_executor
+    from .scenario_node import ScenarioConfigurationError, ScenarioNode
 
     own_context = context is None
     if own_context:

@@ -17,16 +17,15 @@ is never left waiting.
 
 from __future__ import annotations
 
-import os
 import sys
 
-import rclpy
 from rclpy.node import Node
 from rclpy.task import Future
 
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 
+from .node_support import declare_parameters, run_main
 from .raw_cdr import JointStateFields, stamp_ns
 from .scenario import ScenarioError, load_scenario
 
@@ -39,12 +38,6 @@ PARAMETERS = {
         description="Scenario to play: a name from 'dct-sim list' (e.g. paper_wot) or the path of a scenario "
                     'YAML file. Required.', read_only=True)),
 }
-
-
-def _descriptor(description, read_only=False):
-    from rcl_interfaces.msg import ParameterDescriptor
-
-    return ParameterDescriptor(description=description, read_only=read_only)
 
 
 class ScenarioConfigurationError(ValueError):
@@ -67,8 +60,7 @@ class ScenarioNode(Node):
             raise
 
     def _configure(self):
-        for name, (default, options) in PARAMETERS.items():
-            self.declare_parameter(name, default, _descriptor(**options))
+        declare_parameters(self, PARAMETERS)
         which = self.get_parameter('scenario').value
         if not which:
             raise ScenarioConfigurationError("parameter scenario: no scenario given (a name such as 'paper_wot' "
@@ -139,51 +131,10 @@ class ScenarioNode(Node):
         self.diagnostics_pub.publish(array)
 
 
-def make_executor(context):
-    """The events executor (rclpy.experimental), or the single-threaded one where it is missing."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-        return SingleThreadedExecutor(context=context)
-    return EventsExecutor(context=context)
-
-
 def main(args=None):
     """``ros2 run dct_scenarios scenario_node --ros-args -p scenario:=NAME``: 0 at the end time or on
     Ctrl-C, 1 when the scenario cannot be loaded."""
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    from rclpy.context import Context
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.signals import SignalHandlerOptions
-
-    context = Context()
-    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.ALL)
-    logger = rclpy.logging.get_logger(NODE_NAME)
-    node = None
-    try:
-        try:
-            node = ScenarioNode(context=context)
-        except ScenarioConfigurationError as error:
-            logger.error(f'cannot start: {error}')
-            return 1
-        executor = make_executor(context)
-        executor.add_node(node)
-        try:
-            while context.ok() and not node.done:
-                executor.spin_until_future_complete(node.finished, timeout_sec=0.5)
-            # Let the last answer and the status leave before the node goes.
-            for _ in range(5):
-                executor.spin_once(timeout_sec=0.02)
-        finally:
-            executor.shutdown()
-        return 0
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
-    finally:
-        if node is not None:
-            node.destroy_node()
-        context.try_shutdown()
+    return run_main(NODE_NAME, lambda context: ScenarioNode(context=context), ScenarioConfigurationError, args)
 
 
 if __name__ == '__main__':

@@ -7,6 +7,8 @@ the car away). It publishes a deterministic ``/dct/tcu/status`` once per simulat
 runner sets from a scenario, and reports them in its status.
 """
 
+import sys
+
 from rclpy.node import Node
 
 from dct_msgs_py import conversions as conv
@@ -63,3 +65,14 @@ class StandInTcu(Node):
         array.status = [conv.diagnostic_status(rows.TCU_STATUS_NAME, 0, 'stand-in: fixed command', values,
                                                hardware_id='standin_tcu')]
         self.status_pub.publish(array)
+
+
+def main(args=None):
+    """As a process: ``python standin_tcu.py [--ros-args ...]`` (the multi-process test)."""
+    from dct_scenarios.node_support import run_main
+
+    return run_main('standin_tcu', lambda context: StandInTcu(context=context), (), args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,5 +1,7 @@
 """The in-process runner: closed loop with a stand-in TCU, complete and deterministic recordings."""
 
+import time
+
 import pytest
 
 from rclpy.node import Node
@@ -158,3 +160,51 @@ def test_drive_gear_of_a_state():
     assert runner.drive_gear(state(2, 0)) == 3 and runner.drive_gear(state(0, 2)) == 4
     assert runner.drive_gear(state(1, 1, 10.0, 50.0)) == 4 and runner.drive_gear(state(0, 1)) == 4
     assert runner.drive_gear(state(0, 0)) == 0
+
+
+def test_the_same_nodes_as_separate_processes_record_the_same_bytes(short_drive, tmp_path, ros_context,
+                                                                    ros_multiprocess_env):
+    # As `ros2 run` would start them (LOCALHOST discovery, the run's domain): recorder, scenario node,
+    # stand-in TCU, then the plant, which waits for the three state subscribers.
+    import subprocess
+    import sys
+    import sysconfig
+    from pathlib import Path
+
+    import harness
+
+    from .conftest import STANDIN_TCU_FILE
+
+    run_scenario(short_drive, tmp_path / 'inprocess.mcap', tcu_factory=StandInTcu, context=ros_context)
+    bin_dir = Path(sysconfig.get_path('scripts'))
+    out = tmp_path / 'processes.mcap'
+    scenario = runner.load_scenario(short_drive)
+    plant_args = [f'{k}:={v}' for k, v in scenario.plant_parameters().items()] + ['wait_for_subscribers:=3']
+    commands = {
+        'recorder': [str(bin_dir / 'recorder_node'), '--ros-args', '-p', f'output:={out}'],
+        'scenario': [str(bin_dir / 'scenario_node'), '--ros-args', '-p', f'scenario:={short_drive}'],
+        'tcu': [sys.executable, str(STANDIN_TCU_FILE)],
+        'plant': [str(bin_dir / 'plant_node'), '--ros-args', *[a for p in plant_args for a in ('-p', p)]],
+    }
+    processes = {}
+    try:
+        for name, command in commands.items():
+            processes[name] = subprocess.Popen(command, env=ros_multiprocess_env, stdout=subprocess.PIPE,
+                                               stderr=subprocess.STDOUT, text=True)
+        assert processes['plant'].wait(timeout=60) == 0, processes['plant'].stdout.read()
+        assert processes['scenario'].wait(timeout=30) == 0, processes['scenario'].stdout.read()
+        time.sleep(0.5)                                     # the last answers reach the recorder
+        for name in ('tcu', 'recorder'):
+            assert harness.stop_process(processes[name], timeout=20) == 0, processes[name].stdout.read()
+    finally:
+        for process in processes.values():
+            if process.poll() is None:
+                process.kill()
+                process.wait()
+    inprocess, separate = by_topic_bytes(tmp_path / 'inprocess.mcap'), by_topic_bytes(out)
+    for topic in (topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND):
+        assert separate[topic] == inprocess[topic], topic
+    assert len(separate[topics.PLANT_STATE]) == 80
+    # /clock: the plant waits for state subscribers only, so a recorder whose /clock reader matched
+    # late could miss the first ticks; what it has is the in-process sequence's tail.
+    assert separate[topics.CLOCK] == inprocess[topics.CLOCK][len(inprocess[topics.CLOCK]) - len(separate[topics.CLOCK]):]
