@@ -9,7 +9,7 @@ import rclpy
 from rclpy.parameter import Parameter
 
 from dct_msgs_py import conversions as conv
-from dct_msgs_py import qos, rows, topics
+from dct_msgs_py import qos, topics
 from dct_scenarios.scenario import load_scenario
 from dct_scenarios.scenario_node import DIAG_SCENARIO, ScenarioConfigurationError, ScenarioNode
 
