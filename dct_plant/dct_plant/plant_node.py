@@ -583,16 +583,19 @@ class PlantNode(Node):
     def _summary(self, level=None, message=None):
         worst = max(_level_of(s) for s in self._statuses.values())
         level = worst if level is None else level
-        wall = time.monotonic() - self._start_wall
         sim = conv.ns_to_seconds(self.time_ns)
-        values = {
-            'mode': self.mode, 'sim_time_s': f'{sim:.3f}', 'steps': self.steps,
-            'real_time_factor': f'{sim / wall:.2f}' if wall > 0 else 'inf',
+        values = {'mode': self.mode, 'sim_time_s': f'{sim:.3f}', 'steps': self.steps}
+        if self.mode == 'real_time':
+            # Only where it means something (lag behind the wall clock): in lockstep the diagnostics
+            # stay a function of the messages alone, byte for byte.
+            wall = time.monotonic() - self._start_wall
+            values['real_time_factor'] = f'{sim / wall:.2f}' if wall > 0 else 'inf'
+        values.update({
             'rejected_pedals': self.rejected['pedals'], 'rejected_command': self.rejected['command'],
             'ignored_old': self.ignored_old, 'out_of_order': self.out_of_order,
             'watchdog_tripped': self._watchdog_tripped, 'engine_stalled': self._stalled,
             'energy_residual_ratio': f'{self._state.energy.residual_ratio:.3e}',
-        }
+        })
         text = message or ('ok' if level == OK else 'see the dct_plant: statuses')
         return conv.diagnostic_status(rows.DIAG_PLANT, level, text, values, hardware_id=rows.PLANT_HARDWARE_ID)
 

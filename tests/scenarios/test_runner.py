@@ -62,10 +62,8 @@ def test_same_scenario_twice_records_identical_bytes(ros_context, short_drive, t
     first = run_scenario(short_drive, tmp_path / 'a.mcap', tcu_factory=StandInTcu, context=ros_context)
     second = run_scenario(short_drive, tmp_path / 'b.mcap', tcu_factory=StandInTcu, context=ros_context)
     a, b = by_topic_bytes(tmp_path / 'a.mcap'), by_topic_bytes(tmp_path / 'b.mcap')
-    for topic in (*LOCKSTEP, topics.TCU_STATUS):
+    for topic in (*LOCKSTEP, topics.TCU_STATUS, topics.DIAGNOSTICS):
         assert a[topic] == b[topic], topic
-    # /diagnostics: the same statuses at the same stamps (the plant's heartbeat carries wall-clock figures).
-    assert len(a[topics.DIAGNOSTICS]) == len(b[topics.DIAGNOSTICS])
     assert (first.distance_m, first.max_speed_mps, first.steps) == (second.distance_m, second.max_speed_mps,
                                                                     second.steps)
 
