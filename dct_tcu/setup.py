@@ -21,5 +21,9 @@ setup(
     maintainer_email='dct-sil@example.org',
     description='Transmission control unit of the DCT SIL testbench.',
     license='Apache-2.0',
-    entry_points={},
+    entry_points={
+        'console_scripts': [
+            'tcu_node = dct_tcu.tcu_node:main',
+        ],
+    },
 )

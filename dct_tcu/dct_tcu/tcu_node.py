@@ -1,0 +1,688 @@
+"""The TCU node ``dct_tcu``: a thin ROS 2 shell around the TCU logic core (:mod:`dct_tcu.logic`).
+
+It decodes the plant state (:mod:`dct_tcu.state_inputs`, the sensed rows only) and the pedals
+(``dct_msgs_py.conversions.joy_to_pedals``), calls ``Tcu.step`` once per control step and publishes
+the command, the TCU status and ``/diagnostics``; the control decisions are the core's. Topics, rows
+and QoS are the contract in :mod:`dct_msgs_py`.
+
+Lockstep (``wait_for_pedals: true``, the default). The node answers each plant state once it holds
+``state(t_k)`` and ``pedals(t_k)`` -- header stamps equal -- whichever comes first: the core steps on
+that pair and ``command(t_k)`` goes out stamped ``t_k``. A pure data barrier: the commands depend only
+on the messages. With ``wait_for_pedals: false`` (no scenario node) each state is answered at once
+with the last valid pedals received (before any: released, selector N); their age is not checked.
+A state with the stamp just answered (the plant re-sends an unanswered first state) gets the same
+command again; pedals stamped at or before the last answered step are late duplicates and ignored.
+If a newer state arrives while one is still waiting for its pedals (a plant not waiting for the
+TCU), the waiting one is answered first, with the last valid pedals.
+
+Bad input never stops the node and every state is answered, so the lockstep cannot deadlock:
+
+* a sensed row missing or duplicated, an array of the wrong length, NaN or infinity: the unreadable
+  values go to the core as NaN, which sets ``INPUT_INVALID`` and goes safe (both clutches open, gear
+  targets kept, no torque request, until ``protection.recovery_time_s`` of good inputs); the node
+  also forces that command for the bad step itself. ERROR ``dct_tcu: state`` names row and value;
+* a state stamped before the last answered one (out of order, or time going backwards): not given
+  to the core (its time base and history stay intact); answered with the safe command -- both
+  clutches open, the last gear targets, no torque request -- stamped with that state's stamp; ERROR
+  ``dct_tcu: state``. (A restarted plant therefore needs a restarted TCU node.);
+* rejected pedals (a decoding error, throttle or brake outside 0..1): the last valid pedals are used
+  (the plant does the same), ERROR ``dct_tcu: pedals``; the stamp still completes the pairing;
+* an exception inside the core or a non-finite command: the safe command, ERROR ``dct_tcu: state``.
+
+``/dct/tcu/status`` (DiagnosticArray, stamped with the step's simulated time) carries the status
+``dct_tcu`` whenever one of its keys other than the temperatures changes, and as a heartbeat every
+``heartbeat_period_s`` of simulated time; a finished shift adds a status ``dct_tcu: shift`` with
+every field of its ``ShiftRecord``. ``/diagnostics``: ``dct_tcu: state``, ``dct_tcu: pedals``,
+``dct_tcu: faults``, ``dct_tcu: lockstep`` on events, all of them plus the summary ``dct_tcu`` in
+the heartbeat. Value formats: see :func:`value_text`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from dct_msgs_py import conversions as conv
+from dct_msgs_py import qos, rows, topics
+from dct_msgs_py.conversions import Pedals
+
+from .logic import CalibrationError, Fault, Tcu, TcuOutput, load_calibration
+from .logic.calibration import MODES
+from .state_inputs import StateDecoder, to_inputs
+
+NODE_NAME = 'dct_tcu'
+HARDWARE_ID = 'dct_tcu'
+OK, WARN, ERROR = 0, 1, 2
+
+# /dct/tcu/status
+STATUS_NAME = rows.TCU_STATUS_NAME            # 'dct_tcu'
+SHIFT_STATUS_NAME = 'dct_tcu: shift'          # one per finished shift, every ShiftRecord field
+# /diagnostics
+DIAG_TCU = 'dct_tcu'                          # heartbeat summary: worst level of the others
+DIAG_STATE = 'dct_tcu: state'                 # ERROR while the last plant state was unusable / out of order
+DIAG_PEDALS = 'dct_tcu: pedals'               # ERROR while the last pedals message was rejected
+DIAG_FAULTS = 'dct_tcu: faults'               # ERROR while the core has active faults (limp-home)
+DIAG_LOCKSTEP = 'dct_tcu: lockstep'           # WARN while a state waits long for its pedals
+DIAG_STATUSES = (DIAG_STATE, DIAG_PEDALS, DIAG_FAULTS, DIAG_LOCKSTEP)
+
+# The profile families of the core (Tcu.set_profiles keywords) and the parameter of each.
+PROFILE_FAMILIES = ('upshift', 'downshift_power_on', 'downshift_power_off', 'launch')
+PEDALS_KEEP = 1000            # pedals held for states not yet seen (wait_for_pedals)
+SUPERVISION_PERIOD_S = 0.25   # wall clock
+
+
+class TcuConfigurationError(ValueError):
+    """A node parameter that cannot be used; the message names it and its value."""
+
+
+def _descriptor(description, *, read_only=False, float_range=None, constraints=''):
+    from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+
+    descriptor = ParameterDescriptor(description=description, read_only=read_only,
+                                     additional_constraints=constraints)
+    if float_range is not None:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(float_range[0]), to_value=float(float_range[1]), step=0.0)]
+    return descriptor
+
+
+def value_text(value) -> str:
+    """Key-value text: str as is; bool 'true'/'false'; int; float as repr (reads back exactly);
+    None ''; list, tuple and dict as JSON."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if value is None:
+        return ''
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (dict, list, tuple)):
+        return json.dumps(value)
+    return str(value)
+
+
+def profile_tables(calibration) -> dict:
+    """family -> the calibration's named profile sets of that family."""
+    sp, lp = calibration.shift_profiles, calibration.launch_profiles
+    return {'upshift': sp.upshift, 'downshift_power_on': sp.downshift_power_on,
+            'downshift_power_off': sp.downshift_power_off, 'launch': lp.launch}
+
+
+def resolve_profiles(calibration, profile: str, explicit: dict) -> dict:
+    """family -> profile name: the family's own parameter, else ``profile`` where the family has a set of
+    that name, else the calibration default. Raises :class:`TcuConfigurationError` for an unknown name."""
+    tables = profile_tables(calibration)
+    defaults = calibration.main.defaults
+    if profile and not any(profile in table for table in tables.values()):
+        known = sorted({name for table in tables.values() for name in table})
+        raise TcuConfigurationError(f'parameter profile: value {profile!r} is not one of {known} (or \'\')')
+    chosen = {}
+    for family in PROFILE_FAMILIES:
+        name = explicit.get(family) or ''
+        if name:
+            if name not in tables[family]:
+                raise TcuConfigurationError(f'parameter {family}_profile: value {name!r} is not one of '
+                                            f'{sorted(tables[family])} (or \'\')')
+        elif profile and profile in tables[family]:
+            name = profile
+        else:
+            name = getattr(defaults, f'{family}_profile')
+        chosen[family] = name
+    return chosen
+
+
+def _check_mode(mode) -> None:
+    if mode not in MODES:
+        raise TcuConfigurationError(f'parameter mode: value {mode!r} is not one of {list(MODES)}')
+
+
+class TcuNode(Node):
+    """The ``dct_tcu`` node. ``**kwargs`` go to :class:`rclpy.node.Node` (context, parameter_overrides...).
+
+    Raises ``CalibrationError`` (calibration file: names file, field and value) or
+    :class:`TcuConfigurationError` (node parameter) from the constructor when it cannot start; the node
+    is destroyed first.
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        try:
+            self._configure()
+        except BaseException:
+            self.destroy_node()
+            raise
+
+    # ------------------------------------------------------------------------------ set-up
+    def _configure(self):
+        self.declare_parameter('calibration_file', '', _descriptor(
+            "TCU calibration: the main file (tcu.yaml layout; the schedule and profile files it names are "
+            "read from its folder). '' = the packaged dct_tcu/config/tcu.yaml.", read_only=True))
+        path = self.get_parameter('calibration_file').value
+        self.calibration = load_calibration(path or None)        # CalibrationError names file, field, value
+        self.calibration_file = self.calibration.source or path or '(packaged default)'
+        tables = profile_tables(self.calibration)
+        defaults = self.calibration.main.defaults
+        all_names = sorted({name for table in tables.values() for name in table})
+
+        self.declare_parameter('mode', defaults.mode, _descriptor(
+            "Shift mode: 'comfort' or 'sport' (the schedule of that name) or 'manual' (paddles; the selector "
+            "in M gives manual too). Default: the calibration's defaults.mode. Live.",
+            constraints=f'one of {", ".join(MODES)}'))
+        self.declare_parameter('profile', '', _descriptor(
+            "Profile name applied to every profile family that has a set of this name (the scenario's "
+            "tcu_profile), e.g. 'high' -> upshift, 'gentle' -> launch, 'optimal' -> all; a family's own "
+            "parameter wins. '' = none. Live (a running shift or launch keeps its profile).",
+            constraints=f"'' or one of {', '.join(all_names)}"))
+        for family in PROFILE_FAMILIES:
+            self.declare_parameter(f'{family}_profile', '', _descriptor(
+                f"{family.replace('_', ' ').capitalize()} pressure-profile set; '' = from 'profile', else the "
+                f"calibration default ({getattr(defaults, family + '_profile')!r}). Live (from the next "
+                f"{'launch' if family == 'launch' else 'shift'}).",
+                constraints=f"'' or one of {', '.join(sorted(tables[family]))}"))
+        self.declare_parameter('wait_for_pedals', True, _descriptor(
+            'Lockstep: answer a plant state only with the pedals stamped like it (a scenario node answers '
+            'every state). false: answer each state at once with the last pedals received.', read_only=True))
+        self.declare_parameter('heartbeat_period_s', 1.0, _descriptor(
+            'Simulated time (s) between heartbeats of /dct/tcu/status and /diagnostics (besides the '
+            'on-change messages). Live.', float_range=(0.01, 3600.0)))
+        self.declare_parameter('long_wait_s', 2.0, _descriptor(
+            'Lockstep: warn (dct_tcu: lockstep) when a plant state has waited this long (wall clock, s) for '
+            'its pedals. Live.', float_range=(0.1, 600.0)))
+
+        get = self.get_parameter
+        self.mode_parameter = get('mode').value
+        _check_mode(self.mode_parameter)
+        self.profiles = resolve_profiles(self.calibration, get('profile').value,
+                                         {f: get(f'{f}_profile').value for f in PROFILE_FAMILIES})
+        self.wait_for_pedals = bool(get('wait_for_pedals').value)
+        self.tcu = Tcu(self.calibration, mode=self.mode_parameter,
+                       **{f'{f}_profile': name for f, name in self.profiles.items()})
+        self._read_live_parameters()
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        # Lockstep bookkeeping.
+        self._decoder = StateDecoder()
+        self._pending = None                # (ns, DecodedState, wall time) of the state waiting for pedals
+        self._pedals_by_ns = {}             # stamp -> Pedals (or None: that message was rejected)
+        self._pedals = Pedals()             # last valid pedals (used when none / rejected)
+        self._pedals_ns = -1                # stamp of the newest pedals taken (wait_for_pedals false)
+        self._pedals_used_ns = None         # stamp of the pedals of the last answer (wait_for_pedals)
+        self.last_ns = None                 # stamp of the newest state answered
+        self.last_command = TcuOutput()     # the command of that state
+        self.time_ns = 0                    # simulated time of the newest state seen in order
+
+        # Counters (heartbeat summary).
+        self.answered = 0                   # states answered in order (core steps)
+        self.resent_answered = 0            # re-sent states answered again
+        self.out_of_order = 0
+        self.states_rejected = 0            # states with unreadable sensed values
+        self.pedals_rejected = 0
+        self.pedals_ignored_old = 0
+        self.answered_without_pedals = 0    # waiting state superseded: answered with the last valid pedals
+        self.core_errors = 0
+        self.shift_records_published = 0
+
+        # Diagnostics.
+        self._statuses = {name: conv.diagnostic_status(name, OK, 'ok', hardware_id=HARDWARE_ID)
+                          for name in DIAG_STATUSES}
+        self._error_text = {DIAG_STATE: None, DIAG_PEDALS: None}
+        self._suppressed = {DIAG_STATE: 0, DIAG_PEDALS: 0}
+        self.input_fault = 'none'           # node-level fault of the last step (status key input_fault)
+        self._status_key = None
+        self._fault_key = ((), 'none')
+        self._heartbeat_bucket = None
+        self._long_wait_warned = False
+
+        from diagnostic_msgs.msg import DiagnosticArray
+        from sensor_msgs.msg import JointState, Joy
+        from std_srvs.srv import Trigger
+
+        self._DiagnosticArray = DiagnosticArray
+        self._command_msg = JointState()
+        self.command_pub = self.create_publisher(JointState, topics.TCU_COMMAND, qos.TCU_COMMAND_QOS)
+        self.status_pub = self.create_publisher(DiagnosticArray, topics.TCU_STATUS, qos.STATUS_QOS)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.DIAGNOSTICS_QOS)
+        self.state_sub = self.create_subscription(JointState, topics.PLANT_STATE, self._on_state,
+                                                  qos.PLANT_STATE_QOS)
+        self.pedals_sub = self.create_subscription(Joy, topics.PEDALS, self._on_pedals, qos.PEDALS_QOS)
+        self.reset_service = self.create_service(Trigger, '~/reset_faults', self._on_reset_faults)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)   # timers must not follow /clock
+        self._supervision_timer = self.create_timer(SUPERVISION_PERIOD_S, self._supervise, clock=self._steady)
+        self.get_logger().info(
+            f'TCU ready: calibration {self.calibration_file}, mode {self.tcu.mode}, profiles '
+            + ', '.join(f'{f} {n}' for f, n in self.profiles.items())
+            + f', wait_for_pedals {str(self.wait_for_pedals).lower()}')
+
+    # -------------------------------------------------------------------------- parameters
+    def _read_live_parameters(self):
+        self.heartbeat_ns = conv.seconds_to_ns(self.get_parameter('heartbeat_period_s').value)
+        self.long_wait_s = self.get_parameter('long_wait_s').value
+
+    def _validate_parameters(self, parameters):
+        """Refuse an unknown mode or profile name (with the reason); ranges and read-only are rclpy's."""
+        from rcl_interfaces.msg import SetParametersResult
+
+        new = {p.name: p.value for p in parameters}
+        try:
+            if 'mode' in new:
+                _check_mode(new['mode'])
+            if 'profile' in new or any(f'{f}_profile' in new for f in PROFILE_FAMILIES):
+                get = self.get_parameter
+                resolve_profiles(self.calibration, new.get('profile', get('profile').value),
+                                 {f: new.get(f'{f}_profile', get(f'{f}_profile').value) for f in PROFILE_FAMILIES})
+        except TcuConfigurationError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters):
+        names = {p.name for p in parameters}
+        self._read_live_parameters()
+        get = self.get_parameter
+        changes = []
+        if 'mode' in names and get('mode').value != self.mode_parameter:
+            self.mode_parameter = get('mode').value
+            self.tcu.set_mode(self.mode_parameter)
+            changes.append(f'mode {self.mode_parameter}')
+        if 'profile' in names or any(f'{f}_profile' in names for f in PROFILE_FAMILIES):
+            profiles = resolve_profiles(self.calibration, get('profile').value,
+                                        {f: get(f'{f}_profile').value for f in PROFILE_FAMILIES})
+            if profiles != self.profiles:
+                self.tcu.set_profiles(**profiles)
+                changes.extend(f'{f}_profile {n}' for f, n in profiles.items() if n != self.profiles[f])
+                self.profiles = profiles
+        if changes:
+            self.get_logger().info('now ' + ', '.join(changes))
+            if self.last_ns is not None:
+                self._publish_status_if_changed(self.last_ns, [])
+
+    def _on_reset_faults(self, _request, response):
+        before = self.tcu.status().faults
+        self.tcu.reset_faults()
+        after = self.tcu.status().faults
+        response.success = True
+        response.message = (f'latched faults cleared: before {list(before)}, active now {list(after)} '
+                            '(INPUT_* and OVERTEMP faults clear by themselves)')
+        self.get_logger().info(response.message)
+        if self.last_ns is not None:
+            self._publish_faults_if_changed(self.last_ns)
+            self._publish_status_if_changed(self.last_ns, [])
+        return response
+
+    # ------------------------------------------------------------------------------ inputs
+    def _on_state(self, msg):
+        ns = conv.stamp_to_ns(msg.header.stamp)
+        last = self.last_ns
+        if last is not None and ns <= last:
+            if ns == last:                   # the plant re-sent a state: the same answer again
+                self.resent_answered += 1
+                self._publish_command(ns, self.last_command)
+            else:
+                self._answer_out_of_order(ns, f'plant state stamped {conv.ns_to_seconds(ns):.9f} s is older '
+                                              f'than the last answered one at {conv.ns_to_seconds(last):.9f} s')
+            return
+        pending = self._pending
+        if pending is not None and ns != pending[0]:
+            if ns < pending[0]:
+                self._answer_out_of_order(ns, f'plant state stamped {conv.ns_to_seconds(ns):.9f} s is older '
+                                              f'than the one waiting at {conv.ns_to_seconds(pending[0]):.9f} s')
+                return
+            # A newer state while the older still waits for its pedals: answer the older one now.
+            self.answered_without_pedals += 1
+            self._pending = None
+            self._pedals_by_ns.pop(pending[0], None)
+            self._answer(pending[0], pending[1], self._pedals, self._pedals_used_ns)
+        self.time_ns = ns
+        self._pending = (ns, self._decoder.decode(msg), time.monotonic())
+        self._try_answer()
+
+    def _on_pedals(self, msg):
+        ns = conv.stamp_to_ns(msg.header.stamp)
+        if self.wait_for_pedals:
+            old = self.last_ns is not None and ns <= self.last_ns   # e.g. the answer to a re-sent state
+        else:
+            old = ns < self._pedals_ns       # free of the lockstep: only never back in time
+        if old:
+            self.pedals_ignored_old += 1
+            return
+        try:
+            pedals = conv.joy_to_pedals(msg)
+            for name in ('throttle', 'brake'):
+                value = getattr(pedals, name)
+                if not 0.0 <= value <= 1.0:
+                    raise ValueError(f'pedals: {name}: value {value!r} is outside [0, 1]')
+        except ValueError as error:
+            self.pedals_rejected += 1
+            self._report(DIAG_PEDALS, ns, f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: '
+                                          f'{error}; using the last valid pedals',
+                         {'rejected': self.pedals_rejected}, key=str(error))
+            pedals = None
+        else:
+            self._clear(DIAG_PEDALS, ns, 'pedals valid again', {'rejected': self.pedals_rejected})
+        if not self.wait_for_pedals:
+            self._pedals_ns = ns
+            if pedals is not None:
+                self._pedals = pedals
+            return
+        self._pedals_by_ns[ns] = pedals
+        if len(self._pedals_by_ns) > PEDALS_KEEP:
+            del self._pedals_by_ns[min(self._pedals_by_ns)]
+        self._try_answer()
+
+    def _try_answer(self):
+        pending = self._pending
+        if pending is None:
+            return
+        ns, decoded, _since = pending
+        if self.wait_for_pedals:
+            if ns not in self._pedals_by_ns:
+                return                       # wait for pedals(t_k)
+            pedals = self._pedals_by_ns.pop(ns)
+            if pedals is not None:
+                self._pedals = pedals
+            pedals_time_ns = self._pedals_used_ns = ns
+            if self._pedals_by_ns:           # drop pedals of steps that can no longer be answered
+                for stamp in [s for s in self._pedals_by_ns if s < ns]:
+                    del self._pedals_by_ns[stamp]
+        else:
+            pedals_time_ns = None
+        self._pending = None
+        self._answer(ns, decoded, self._pedals, pedals_time_ns)
+
+    # ------------------------------------------------------------------------------ stepping
+    def _answer(self, ns, decoded, pedals, pedals_time_ns):
+        """One core step on state(t_k) and its pedals; publish command(t_k) and what changed."""
+        time_s = conv.ns_to_seconds(ns)
+        inputs = to_inputs(decoded, time_s, pedals,
+                           None if pedals_time_ns is None else conv.ns_to_seconds(pedals_time_ns))
+        fault = 'none'
+        if not decoded.ok:
+            self.states_rejected += 1
+            fault = f'state_{decoded.kind}'
+            self._report(DIAG_STATE, ns, f'plant state stamped {time_s:.9f} s: ' + '; '.join(
+                p.removeprefix('plant state: ') for p in decoded.problems) + ': both clutches open',
+                {'rejected': self.states_rejected, 'kind': decoded.kind}, key='; '.join(decoded.problems))
+        try:
+            out = self.tcu.step(inputs)
+        except Exception as error:           # noqa: BLE001 -- the node must keep answering
+            self.core_errors += 1
+            fault = 'core_error'
+            self._report(DIAG_STATE, ns, f'TCU core raised {type(error).__name__}: {error} at t = {time_s:.3f} s: '
+                                         'both clutches open', {'core_errors': self.core_errors},
+                         key=f'core raised {type(error).__name__}: {error}')
+            out = self._safe_command()
+        else:
+            values = (out.clutch1_pressure_pa, out.clutch2_pressure_pa, out.torque_reduction_nm)
+            if not all(math.isfinite(v) for v in values):
+                self.core_errors += 1
+                fault = 'core_error'
+                self._report(DIAG_STATE, ns, f'TCU core commanded non-finite values {values} at t = {time_s:.3f} s: '
+                                             'both clutches open', {'core_errors': self.core_errors},
+                             key='core commanded non-finite values')
+                out = self._safe_command()
+            elif not decoded.ok:
+                out = TcuOutput(0.0, 0.0, out.odd_gear_target, out.even_gear_target, 0.0)
+        if fault == 'none':
+            self._clear(DIAG_STATE, ns, 'plant state valid again', {'rejected': self.states_rejected})
+        self.input_fault = fault
+        self.last_ns = ns
+        self.last_command = out
+        self.answered += 1
+        self._publish_command(ns, out)
+        self._after_step(ns)
+
+    def _safe_command(self):
+        last = self.last_command
+        return TcuOutput(0.0, 0.0, last.odd_gear_target, last.even_gear_target, 0.0)
+
+    def _answer_out_of_order(self, ns, text):
+        self.out_of_order += 1
+        self.input_fault = 'state_out_of_order'
+        self._report(DIAG_STATE, self.time_ns, f'{text}: out of order, not given to the TCU core; answered '
+                                               'with both clutches open', {'out_of_order': self.out_of_order},
+                     key='out of order')
+        self._publish_command(ns, self._safe_command())
+        self._publish_status_if_changed(self.time_ns, [])
+
+    def _publish_command(self, ns, out):
+        self.command_pub.publish(conv.tcu_command_to_joint_state(out, ns, self._command_msg))
+
+    def _after_step(self, ns):
+        records = self.tcu.pop_shift_records()
+        status = self.tcu.status()
+        self._publish_status_if_changed(ns, records, status)
+        self._publish_faults_if_changed(ns, status)
+        self._clear_long_wait(ns)
+        bucket = ns // self.heartbeat_ns
+        if bucket != self._heartbeat_bucket:
+            self._heartbeat_bucket = bucket
+            self._heartbeat(ns)
+
+    # ------------------------------------------------------------------------------- status
+    def status_values(self, status=None) -> dict:
+        """The key-values of the ``dct_tcu`` status (see the README's TCU node section)."""
+        s = status or self.tcu.status()
+        return {
+            'mode': s.mode, 'selector': s.selector, 'gear': s.gear, 'target_gear': s.target_gear,
+            'shift_phase': s.shift_phase, 'fault': s.fault,
+            'state': s.state, 'engage_state': s.engage_state or 'none', 'shift_kind': s.shift_kind or 'none',
+            'faults': ' '.join(s.faults) or 'none', 'limp_home': s.limp_home, 'input_fault': self.input_fault,
+            'odd_gear_target': s.odd_gear_target, 'even_gear_target': s.even_gear_target,
+            'clutch1_temperature_c': f'{s.clutch1_temperature_c:.1f}',
+            'clutch2_temperature_c': f'{s.clutch2_temperature_c:.1f}',
+            'clutch1_thermal': s.clutch1_thermal, 'clutch2_thermal': s.clutch2_thermal,
+            'kickdown': s.kickdown, 'last_refusal': s.last_refusal or 'none',
+            **{f'{f}_profile': n for f, n in self.profiles.items()},
+            'input_problems': '; '.join(s.input_problems) or 'none',
+        }
+
+    def _status_message(self, s, values):
+        if self.input_fault != 'none' or s.fault != 'none':
+            level = ERROR
+        elif s.state == 'safe' or 'derate' in (s.clutch1_thermal, s.clutch2_thermal):
+            level = WARN
+        else:
+            level = OK
+        if s.state == 'shift':
+            text = f'shift {s.gear}->{s.target_gear} {s.shift_phase}'
+        elif s.state == 'engage':
+            text = f'engage {s.gear} {s.engage_state}'
+        elif s.state == 'drive':
+            text = f'drive in {s.gear}'
+        else:
+            text = s.state
+        if s.fault != 'none':
+            text += f'; fault {s.fault}, limp-home {s.limp_home}'
+        if self.input_fault != 'none':
+            text += f'; input {self.input_fault}'
+        return conv.diagnostic_status(STATUS_NAME, level, text,
+                                      [(k, value_text(v)) for k, v in values.items()], hardware_id=HARDWARE_ID)
+
+    @staticmethod
+    def shift_record_status(record):
+        """The ``dct_tcu: shift`` DiagnosticStatus of a finished ShiftRecord: every field as key-value."""
+        data = record.as_dict()
+        level = OK if record.result == 'completed' and not record.timed_out else WARN
+        text = f'{record.from_gear}->{record.to_gear} {record.kind} {record.result}'
+        if record.completed:
+            text += f' in {record.duration_s:.3f} s'
+        if record.reason:
+            text += f': {record.reason}'
+        return conv.diagnostic_status(SHIFT_STATUS_NAME, level, text,
+                                      [(k, value_text(v)) for k, v in data.items()], hardware_id=HARDWARE_ID)
+
+    def _publish_status_if_changed(self, ns, records, status=None):
+        s = status or self.tcu.status()
+        values = self.status_values(s)
+        key = tuple(v for k, v in values.items() if not k.endswith('_temperature_c'))
+        heartbeat = ns // self.heartbeat_ns != self._heartbeat_bucket
+        if key == self._status_key and not records and not heartbeat:
+            return
+        self._status_key = key
+        array = self._DiagnosticArray()
+        conv.set_stamp(array.header.stamp, ns)
+        array.status = [self._status_message(s, values), *(self.shift_record_status(r) for r in records)]
+        self.status_pub.publish(array)
+        for record, status in zip(records, array.status[1:]):
+            self.shift_records_published += 1
+            log = self.get_logger().info if conv.status_level(status) == OK else self.get_logger().warning
+            log(f'shift {status.message} (started at t = {record.start_s:.2f} s)')
+
+    def _publish_faults_if_changed(self, ns, status=None):
+        s = status or self.tcu.status()
+        key = (s.faults, s.limp_home)
+        if key == self._fault_key:
+            return
+        before = set(self._fault_key[0])
+        self._fault_key = key
+        details = {}
+        for _t, fault, detail in self.tcu.faults.history:
+            details[fault.name] = detail
+        values = {'faults': ' '.join(s.faults) or 'none', 'limp_home': s.limp_home,
+                  'codes': ' '.join(str(int(Fault[name])) for name in s.faults) or 'none'}
+        values.update({name: details.get(name, '') for name in s.faults})
+        if s.faults:
+            new = [f for f in s.faults if f not in before]
+            text = (f'active faults {" ".join(s.faults)}, limp-home {s.limp_home}'
+                    + (f'; new: ' + '; '.join(f'{f}: {details.get(f, "")}' for f in new) if new else ''))
+            self.get_logger().error(text)
+            self._set_status(DIAG_FAULTS, ERROR, text, values, ns)
+        else:
+            self.get_logger().info(f'faults cleared ({" ".join(sorted(before))})')
+            self._set_status(DIAG_FAULTS, OK, 'no active faults', values, ns)
+
+    # --------------------------------------------------------------------------- diagnostics
+    def _report(self, name, ns, text, values=(), key=None):
+        """An input problem: logged and ERROR once per distinct ``key`` (default: the text); repeats are
+        counted and summed up by the heartbeat."""
+        key = text if key is None else key
+        if key != self._error_text[name]:
+            self._error_text[name] = key
+            self.get_logger().error(text)
+            self._set_status(name, ERROR, text, values, ns)
+        else:
+            self._suppressed[name] += 1
+
+    def _clear(self, name, ns, text, values=()):
+        if self._error_text[name] is not None:
+            self._error_text[name] = None
+            self.get_logger().info(text)
+            self._set_status(name, OK, text, values, ns)
+
+    def _set_status(self, name, level, message, values, ns):
+        status = conv.diagnostic_status(name, level, message, [(k, value_text(v)) for k, v in dict(values).items()],
+                                        hardware_id=HARDWARE_ID)
+        self._statuses[name] = status
+        self._publish_diagnostics([status], ns)
+
+    def _publish_diagnostics(self, statuses, ns):
+        array = self._DiagnosticArray()
+        conv.set_stamp(array.header.stamp, ns)
+        array.status = statuses
+        self.diagnostics_pub.publish(array)
+
+    def _summary(self):
+        s = self.tcu.status()
+        worst = max(conv.status_level(st) for st in self._statuses.values())
+        values = {
+            'mode': s.mode, **{f'{f}_profile': n for f, n in self.profiles.items()},
+            'wait_for_pedals': self.wait_for_pedals, 'calibration_file': self.calibration_file,
+            'sim_time_s': f'{conv.ns_to_seconds(self.time_ns):.3f}', 'answered': self.answered,
+            'resent_answered': self.resent_answered, 'out_of_order': self.out_of_order,
+            'states_rejected': self.states_rejected, 'pedals_rejected': self.pedals_rejected,
+            'pedals_ignored_old': self.pedals_ignored_old, 'answered_without_pedals': self.answered_without_pedals,
+            'core_errors': self.core_errors, 'shift_records': self.shift_records_published,
+            'fault': s.fault, 'limp_home': s.limp_home,
+        }
+        text = 'ok' if worst == OK else 'see the dct_tcu: statuses'
+        return conv.diagnostic_status(DIAG_TCU, worst, text, [(k, value_text(v)) for k, v in values.items()],
+                                      hardware_id=HARDWARE_ID)
+
+    def _heartbeat(self, ns):
+        for name in (DIAG_STATE, DIAG_PEDALS):
+            if self._suppressed[name]:
+                self.get_logger().error(f'{name}: {self._suppressed[name]} more of the same: {self._error_text[name]}')
+                self._suppressed[name] = 0
+        self._publish_diagnostics([self._summary(), *self._statuses.values()], ns)
+
+    # --------------------------------------------------------------------------- supervision
+    def _supervise(self):
+        pending = self._pending
+        if pending is None or self._long_wait_warned:
+            return
+        waited = time.monotonic() - pending[2]
+        if waited >= self.long_wait_s:
+            self._long_wait_warned = True
+            text = (f'plant state stamped {conv.ns_to_seconds(pending[0]):.9f} s has waited {waited:.1f} s for '
+                    f'its pedals ({topics.PEDALS}); is a scenario node running? (wait_for_pedals: false '
+                    'answers without)')
+            self.get_logger().warning(text)
+            self._set_status(DIAG_LOCKSTEP, WARN, text, {'waiting_for': 'pedals'}, pending[0])
+
+    def _clear_long_wait(self, ns):
+        if self._long_wait_warned:
+            self._long_wait_warned = False
+            self._set_status(DIAG_LOCKSTEP, OK, 'lockstep running again', {}, ns)
+
+
+# ---------------------------------------------------------------------------------- main
+def _make_executor(context):
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor(context=context)
+    return EventsExecutor(context=context)
+
+
+def main(args=None):
+    """``ros2 run dct_tcu tcu_node [--ros-args ...]``: 0 on Ctrl-C/SIGTERM, 1 when it cannot start."""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    from rclpy.context import Context
+    from rclpy.exceptions import ParameterException
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
+    from rclpy.task import Future
+
+    context = Context()
+    # rclpy installs its SIGINT/SIGTERM handlers only for the default context unless asked; they shut
+    # the context down, which wakes the executor.
+    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.ALL)
+    logger = rclpy.logging.get_logger(NODE_NAME)
+    node = None
+    code = 0
+    try:
+        try:
+            node = TcuNode(context=context)
+        except (CalibrationError, TcuConfigurationError, ParameterException) as error:
+            logger.error(f'cannot start: {error}')
+            return 1
+        executor = _make_executor(context)
+        executor.add_node(node)
+        never = Future()
+        try:
+            # With a timeout: the events executor's untimed spin does not return after a signal has shut
+            # the context down (it busy-waits); a timed one does.
+            while context.ok():
+                executor.spin_until_future_complete(never, timeout_sec=0.5)
+        finally:
+            executor.shutdown()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = 0
+    finally:
+        if node is not None:
+            node.destroy_node()
+        context.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

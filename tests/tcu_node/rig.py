@@ -1,0 +1,168 @@
+"""The closed loop of the TCU node tests, in one process: the real plant node, the TCU node, a relay and a driver.
+
+    PlantNode --/test/raw_plant_state--> Relay --/dct/plant/state--> TcuNode, Driver
+    Driver --/dct/driver/pedals--> PlantNode, TcuNode;   TcuNode --/dct/tcu/command--> PlantNode
+
+The plant's state topic is remapped (``cli_args``) so the relay can hand the TCU a corrupted, an old or a
+repeated state at a chosen step; otherwise it forwards every state unchanged. The driver answers each
+state once with pedals stamped like it (as the scenario node does) and records what the TCU publishes.
+All nodes share one context and one events executor spun by the test; nothing depends on wall time
+except the generous timeout that ends a stalled run.
+"""
+
+from __future__ import annotations
+
+import time
+
+import rclpy
+from rclpy.parameter import Parameter
+
+from dct_msgs_py import conversions as conv
+from dct_msgs_py import qos, rows, topics
+from dct_msgs_py.conversions import Pedals
+
+RAW_STATE = '/test/raw_plant_state'
+PERIOD_NS = 10_000_000
+MPH = 0.44704
+
+
+def make_executor(context):
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor(context=context)
+    return EventsExecutor(context=context)
+
+
+def wot(t_s):
+    """Brake released, selector D, wide-open throttle from 0.5 s (the paper's launch and upshifts)."""
+    return Pedals(throttle=1.0 if t_s >= 0.5 else 0.0, selector='D')
+
+
+class Relay:
+    """Forwards the plant's states to /dct/plant/state; ``hook(msg, ns)`` may return other messages to send."""
+
+    def __init__(self, context, hook=None):
+        from sensor_msgs.msg import JointState
+
+        self.node = rclpy.create_node('tcu_test_relay', context=context)
+        self.pub = self.node.create_publisher(JointState, topics.PLANT_STATE, qos.PLANT_STATE_QOS)
+        self.node.create_subscription(JointState, RAW_STATE, self._on_state, qos.PLANT_STATE_QOS)
+        self.hook = hook
+        self.forwarded = {}            # stamp -> the plant's message (unchanged)
+
+    def _on_state(self, msg):
+        ns = conv.stamp_to_ns(msg.header.stamp)
+        self.forwarded[ns] = msg
+        out = self.hook(msg, ns) if self.hook is not None else None
+        for m in (out if out is not None else [msg]):
+            self.pub.publish(m)
+
+
+class Driver:
+    """Answers each new state stamp once with ``pedals(t_s)`` (a Pedals, a Joy, or None: no answer); records
+    states, commands, status and diagnostics."""
+
+    def __init__(self, context, pedals=wot, answer=True):
+        from diagnostic_msgs.msg import DiagnosticArray
+        from sensor_msgs.msg import JointState, Joy
+
+        self.node = rclpy.create_node('tcu_test_driver', context=context)
+        self.pedals = pedals
+        self.answer = answer
+        self.pedals_pub = self.node.create_publisher(Joy, topics.PEDALS, qos.PEDALS_QOS)
+        self.states, self.commands, self.status, self.diagnostics = [], [], [], []
+        self.last_answered = -1
+        self.node.create_subscription(JointState, topics.PLANT_STATE, self._on_state, qos.PLANT_STATE_QOS)
+        self.node.create_subscription(JointState, topics.TCU_COMMAND, self.commands.append, qos.TCU_COMMAND_QOS)
+        self.node.create_subscription(DiagnosticArray, topics.TCU_STATUS, self.status.append, qos.STATUS_QOS)
+        self.node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self.diagnostics.append,
+                                      qos.DIAGNOSTICS_QOS)
+
+    def _on_state(self, msg):
+        self.states.append(msg)
+        ns = conv.stamp_to_ns(msg.header.stamp)
+        if self.answer and ns > self.last_answered:
+            self.last_answered = ns
+            pedals = self.pedals(ns / 1e9)
+            if pedals is None:               # no answer to this state
+                return
+            joy = pedals if not isinstance(pedals, Pedals) else conv.pedals_to_joy(pedals, ns)
+            conv.set_stamp(joy.header.stamp, ns)
+            self.pedals_pub.publish(joy)
+
+    # ------------------------------------------------------------------ what the TCU published
+    def command_at(self, ns):
+        """Every command stamped ``ns``, decoded, in arrival order."""
+        return [conv.joint_state_to_tcu_command(m) for m in self.commands if conv.stamp_to_ns(m.header.stamp) == ns]
+
+    def command_stamps(self):
+        return [conv.stamp_to_ns(m.header.stamp) for m in self.commands]
+
+    def statuses(self, name, level=None, topic='status'):
+        arrays = self.status if topic == 'status' else self.diagnostics
+        found = [(conv.stamp_to_ns(a.header.stamp), s) for a in arrays for s in a.status if s.name == name]
+        return [(ns, s) for ns, s in found if level is None or conv.status_level(s) == level]
+
+    def status_values(self, name='dct_tcu'):
+        """(stamp, key-values) of every ``name`` status on /dct/tcu/status."""
+        return [(ns, conv.status_values(s)) for ns, s in self.statuses(name)]
+
+    def speed_at(self, ns):
+        """Vehicle speed (m/s) of the plant state stamped ``ns``, read from the state stream's 'vehicle' row."""
+        for msg in self.states:
+            if conv.stamp_to_ns(msg.header.stamp) == ns:
+                return msg.velocity[list(msg.name).index(rows.StateRow.VEHICLE)]
+        raise KeyError(ns)
+
+
+class Rig:
+    def __init__(self, context, *, plant=(), tcu=(), pedals=wot, hook=None, answer=True):
+        from dct_plant.plant_node import PlantNode
+        from dct_tcu.tcu_node import TcuNode
+
+        self.context = context
+        self.driver = Driver(context, pedals, answer)
+        self.relay = Relay(context, hook)
+        self.tcu = TcuNode(context=context, parameter_overrides=[Parameter(k, value=v) for k, v in tcu])
+        plant_parameters = {'initial_odd_gear': 1, **dict(plant)}
+        self.plant = PlantNode(context=context, cli_args=['--ros-args', '-r', f'{topics.PLANT_STATE}:={RAW_STATE}'],
+                               parameter_overrides=[Parameter(k, value=v) for k, v in plant_parameters.items()])
+        self.nodes = [self.driver.node, self.relay.node, self.tcu, self.plant]
+        self.executor = make_executor(context)
+        for node in self.nodes:
+            self.executor.add_node(node)
+
+    def run(self, timeout_s=60.0):
+        """Spin until the plant reaches its end time; then let the last answers arrive."""
+        from rclpy.clock import Clock, ClockType
+        from rclpy.task import Future
+
+        done = Future()
+        self.plant.finished.add_done_callback(lambda _f: done.done() or done.set_result('finished'))
+        timer = self.driver.node.create_timer(
+            timeout_s, lambda: done.done() or done.set_result('timeout'), clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.executor.spin_until_future_complete(done)
+        timer.cancel()
+        self.spin_for(0.1)
+        assert done.result() == 'finished', f'the closed loop stalled at t = {self.plant.time_ns / 1e9} s'
+        return self
+
+    def spin_for(self, seconds):
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def spin_until(self, predicate, timeout=10.0):
+        deadline = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > deadline:
+                return False
+            self.executor.spin_once(timeout_sec=0.01)
+        return True
+
+    def close(self):
+        self.executor.shutdown()
+        for node in reversed(self.nodes):
+            node.destroy_node()

@@ -1,0 +1,89 @@
+"""Pairing edge cases, driven through the node's callbacks directly (no executor, no timing)."""
+
+import math
+
+import pytest
+
+from dct_msgs_py import conversions as conv
+from dct_msgs_py.conversions import Pedals
+from dct_plant.model.parameters import load_parameters
+from dct_plant.model.plant import DctPlant, InitialConditions
+
+PERIOD_NS = 10_000_000
+
+
+@pytest.fixture
+def node(ros_context):
+    from dct_tcu.tcu_node import TcuNode
+
+    tcu_node = TcuNode(context=ros_context)
+    published = []
+    tcu_node.command_pub.publish = lambda msg: published.append(
+        (conv.stamp_to_ns(msg.header.stamp), conv.joint_state_to_tcu_command(msg)))
+    tcu_node.published = published
+    yield tcu_node
+    tcu_node.destroy_node()
+
+
+@pytest.fixture(scope='module')
+def states():
+    """Plant state messages of 1st meshed at rest, stamped 10, 20, ... ms."""
+    plant = DctPlant(load_parameters(), InitialConditions(odd_gear=1))
+    out = []
+    for k in range(1, 6):
+        plant.advance(0.01)
+        out.append(conv.plant_state_to_joint_state(plant.state(), k * PERIOD_NS))
+    return out
+
+
+def _pedals(ns, **fields):
+    return conv.pedals_to_joy(Pedals(**{'selector': 'D', **fields}), ns)
+
+
+def test_state_and_pedals_pair_in_either_order(node, states):
+    node._on_state(states[0])
+    assert node.published == []                            # waits for pedals(t_1)
+    node._on_pedals(_pedals(PERIOD_NS))
+    assert [ns for ns, _c in node.published] == [PERIOD_NS]
+    node._on_pedals(_pedals(2 * PERIOD_NS))                # pedals first this time
+    assert len(node.published) == 1
+    node._on_state(states[1])
+    assert [ns for ns, _c in node.published] == [PERIOD_NS, 2 * PERIOD_NS]
+    node._on_pedals(_pedals(2 * PERIOD_NS, throttle=1.0))  # a late duplicate: ignored
+    assert node.pedals_ignored_old == 1 and node.answered == 2
+
+
+def test_a_newer_state_answers_the_one_still_waiting_with_the_last_pedals(node, states):
+    node._on_state(states[0])
+    node._on_pedals(_pedals(PERIOD_NS, throttle=0.2))
+    node._on_state(states[1])                              # no pedals for t_2 ...
+    node._on_state(states[2])                              # ... and t_3 comes: t_2 answered now
+    assert [ns for ns, _c in node.published] == [PERIOD_NS, 2 * PERIOD_NS]
+    assert node.answered_without_pedals == 1
+    node._on_pedals(_pedals(3 * PERIOD_NS, throttle=0.2))
+    assert [ns for ns, _c in node.published][-1] == 3 * PERIOD_NS and node.answered == 3
+
+
+def test_a_long_wait_for_pedals_is_warned_about(node, states):
+    node._on_state(states[0])
+    ns, decoded, since = node._pending
+    node._pending = (ns, decoded, since - 100.0)           # as if it had waited 100 s
+    node._supervise()
+    status = node._statuses['dct_tcu: lockstep']
+    assert conv.status_level(status) == 1 and 'waited' in status.message and 'pedals' in status.message
+    node._on_pedals(_pedals(PERIOD_NS))
+    assert conv.status_level(node._statuses['dct_tcu: lockstep']) == 0
+
+
+def test_a_core_exception_gives_the_safe_command_and_the_node_goes_on(node, states):
+    def broken(_inputs):
+        raise ZeroDivisionError('test')
+
+    node.tcu.step = broken
+    node._on_state(states[0])
+    node._on_pedals(_pedals(PERIOD_NS, throttle=0.5))
+    (ns, command), = node.published
+    assert ns == PERIOD_NS and (command.clutch1_pressure_pa, command.clutch2_pressure_pa) == (0.0, 0.0)
+    assert node.core_errors == 1 and node.input_fault == 'core_error'
+    assert 'ZeroDivisionError' in node._statuses['dct_tcu: state'].message
+    assert command.torque_reduction_nm == 0.0 and math.isfinite(command.clutch1_pressure_pa)
