@@ -160,28 +160,34 @@ def test_drive_gear_of_a_state():
     assert runner.drive_gear(state(0, 0)) == 0
 
 
-def test_the_same_nodes_as_separate_processes_record_the_same_bytes(short_drive, tmp_path, ros_context,
+@pytest.mark.parametrize('tcu', ['stand-in', 'dct_tcu'])
+def test_the_same_nodes_as_separate_processes_record_the_same_bytes(tcu, short_drive, tmp_path, ros_context,
                                                                     ros_multiprocess_env):
     # As `ros2 run` would start them (LOCALHOST discovery, the run's domain): recorder, scenario node,
-    # stand-in TCU, then the plant, which waits for the three state subscribers.
+    # the TCU (the stand-in, or the real dct_tcu node), then the plant, which waits for the three state
+    # subscribers.
     import subprocess
     import sys
     import sysconfig
     from pathlib import Path
 
     import harness
+    from dct_tcu.tcu_node import TcuNode
 
     from .conftest import STANDIN_TCU_FILE
 
-    run_scenario(short_drive, tmp_path / 'inprocess.mcap', tcu_factory=StandInTcu, context=ros_context)
+    factory = StandInTcu if tcu == 'stand-in' else TcuNode
+    run_scenario(short_drive, tmp_path / 'inprocess.mcap', tcu_factory=factory, context=ros_context)
     bin_dir = Path(sysconfig.get_path('scripts'))
     out = tmp_path / 'processes.mcap'
     scenario = runner.load_scenario(short_drive)
     plant_args = [f'{k}:={v}' for k, v in scenario.plant_parameters().items()] + ['wait_for_subscribers:=3']
+    tcu_args = [a for k, v in scenario.tcu_parameters().items() for a in ('-p', f'{k}:={v}')]
     commands = {
         'recorder': [str(bin_dir / 'recorder_node'), '--ros-args', '-p', f'output:={out}'],
         'scenario': [str(bin_dir / 'scenario_node'), '--ros-args', '-p', f'scenario:={short_drive}'],
-        'tcu': [sys.executable, str(STANDIN_TCU_FILE)],
+        'tcu': ([sys.executable, str(STANDIN_TCU_FILE)] if tcu == 'stand-in'
+                else [str(bin_dir / 'tcu_node'), '--ros-args', *tcu_args]),
         'plant': [str(bin_dir / 'plant_node'), '--ros-args', *[a for p in plant_args for a in ('-p', p)]],
     }
     processes = {}
