@@ -2,10 +2,10 @@
 
 (a) every package.xml is a valid format-3 ament_python manifest and agrees with setup.py;
 (b) ``colcon build`` (no --symlink-install) of the repository into a temporary folder
-    installs ``lib/dct_plant/plant_node``, found through the ament index;
-(c) that executable starts, its node ``dct_plant`` with ``/clock`` and
-    ``/dct/plant/state`` appears in the graph of another process (LOCALHOST discovery,
-    the run's domain id), and it exits on SIGINT.
+    installs the node executables ``lib/<pkg>/<exec>`` (plant_node, tcu_node, scenario_node),
+    found through the ament index;
+(c) each executable starts, its node and topics appear in the graph of another process
+    (LOCALHOST discovery, the run's domain id), and it exits on SIGINT.
 """
 
 import configparser
@@ -166,41 +166,52 @@ def _resolve_like_ros2_run(sourced_env, monkeypatch, package, executable):
     return Path(prefix) / 'lib' / package / executable
 
 
-def test_plant_node_resolves_through_the_ament_index(colcon_install, sourced_env, monkeypatch):
-    assert str(colcon_install / 'dct_plant') in sourced_env['AMENT_PREFIX_PATH'].split(':')
-    path = _resolve_like_ros2_run(sourced_env, monkeypatch, 'dct_plant', 'plant_node')
-    assert path == colcon_install / 'dct_plant' / 'lib' / 'dct_plant' / 'plant_node'
+# (package, executable, extra arguments, node name, topics it must show)
+NODES = [
+    ('dct_plant', 'plant_node', [], 'dct_plant', ['/dct/plant/state', '/clock']),
+    ('dct_tcu', 'tcu_node', [], 'dct_tcu', ['/dct/tcu/command', '/dct/tcu/status']),
+    ('dct_scenarios', 'scenario_node', ['--ros-args', '-p', 'scenario:=paper_wot'], 'dct_scenario',
+     ['/dct/driver/pedals']),
+]
+
+
+@pytest.mark.parametrize('package, executable', [(n[0], n[1]) for n in NODES])
+def test_node_executables_resolve_through_the_ament_index(colcon_install, sourced_env, monkeypatch,
+                                                         package, executable):
+    assert str(colcon_install / package) in sourced_env['AMENT_PREFIX_PATH'].split(':')
+    path = _resolve_like_ros2_run(sourced_env, monkeypatch, package, executable)
+    assert path == colcon_install / package / 'lib' / package / executable
     assert path.is_file()
     assert os.access(path, os.X_OK)
 
 
-# --- (c) the installed plant node on the graph ---------------------------------------
+# --- (c) the installed nodes on the graph ----------------------------------------------
 
-def test_installed_plant_node_appears_in_graph_and_stops_on_sigint(
-        colcon_install, sourced_env, monkeypatch, localhost_ros_context, tmp_path):
+@pytest.mark.parametrize('package, executable, arguments, node_name, node_topics', NODES)
+def test_installed_node_appears_in_graph_and_stops_on_sigint(
+        colcon_install, sourced_env, monkeypatch, localhost_ros_context, tmp_path,
+        package, executable, arguments, node_name, node_topics):
     import rclpy
 
-    executable = _resolve_like_ros2_run(sourced_env, monkeypatch, 'dct_plant', 'plant_node')
+    path = _resolve_like_ros2_run(sourced_env, monkeypatch, package, executable)
     env = harness.multiprocess_env({
         name: sourced_env[name]
         for name in ('AMENT_PREFIX_PATH', 'PYTHONPATH', 'COLCON_PREFIX_PATH')
         if name in sourced_env})
-    stdout_path, stderr_path = tmp_path / 'plant_node.out', tmp_path / 'plant_node.err'
+    stdout_path, stderr_path = tmp_path / f'{executable}.out', tmp_path / f'{executable}.err'
     with open(stdout_path, 'w') as out, open(stderr_path, 'w') as err:
-        process = subprocess.Popen([str(executable)], env=env, stdout=out, stderr=err,
-                                   cwd=tmp_path)
+        process = subprocess.Popen([str(path), *arguments], env=env, stdout=out, stderr=err, cwd=tmp_path)
     try:
         node = rclpy.create_node('packaging_test_observer', context=localhost_ros_context)
         try:
-            harness.wait_for_graph(node, node_names=['dct_plant'],
-                                   topics=['/dct/plant/state', '/clock'],
-                                   timeout=20.0, process=process)
+            harness.wait_for_graph(node, node_names=[node_name], topics=node_topics, timeout=20.0,
+                                   process=process)
         except AssertionError as exc:
-            raise AssertionError('%s\n--- plant_node stderr ---\n%s' % (
-                exc, stderr_path.read_text()[-4000:])) from None
+            raise AssertionError('%s\n--- %s stderr ---\n%s' % (
+                exc, executable, stderr_path.read_text()[-4000:])) from None
         finally:
             node.destroy_node()
     finally:
         code = harness.stop_process(process, timeout=10.0)
-    assert code is not None, 'plant_node did not exit within 10 s of SIGINT\n' + \
+    assert code is not None, f'{executable} did not exit within 10 s of SIGINT\n' + \
         stderr_path.read_text()[-4000:]
