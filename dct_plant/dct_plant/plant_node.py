@@ -42,12 +42,10 @@ watchdog, engine stall, long lockstep wait, end of run) plus a heartbeat every 1
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from dataclasses import replace
 
-import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
@@ -56,6 +54,7 @@ from rclpy.task import Future
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals, TcuCommand
+from dct_msgs_py.node_support import declare_parameters, run_main
 
 from .model.parameters import ParameterError, load_parameters
 from .model.plant import DctPlant, InitialConditions, InputError
@@ -72,19 +71,6 @@ HEARTBEAT_SIM_S = 1.0
 
 class PlantConfigurationError(ValueError):
     """A node parameter that cannot be used; the message names it and its value."""
-
-
-def _descriptor(description, *, read_only=False, float_range=None, int_range=None, constraints=''):
-    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-
-    descriptor = ParameterDescriptor(description=description, read_only=read_only,
-                                     additional_constraints=constraints)
-    if float_range is not None:
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=float(float_range[0]), to_value=float(float_range[1]), step=0.0)]
-    if int_range is not None:
-        descriptor.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1], step=1)]
-    return descriptor
 
 
 # name: (default, descriptor keyword arguments)
@@ -156,8 +142,7 @@ class PlantNode(Node):
 
     # ------------------------------------------------------------------------------ set-up
     def _configure(self):
-        for name, (default, options) in PARAMETERS.items():
-            self.declare_parameter(name, default, _descriptor(**options))
+        declare_parameters(self, PARAMETERS)
         get = self.get_parameter
         self.mode = get('mode').value
         if self.mode not in MODES:
@@ -622,57 +607,12 @@ class PlantNode(Node):
 
 
 # ---------------------------------------------------------------------------------- main
-def _make_executor(context):
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-        return SingleThreadedExecutor(context=context)
-    return EventsExecutor(context=context)
-
-
 def main(args=None):
     """``ros2 run dct_plant plant_node [--ros-args ...]``: 0 on a clean end or Ctrl-C, 1 when it cannot start."""
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    from rclpy.context import Context
-    from rclpy.exceptions import ParameterException
-    from rclpy.executors import ExternalShutdownException
+    from rclpy.exceptions import ParameterException   # e.g. an integer in a YAML file for a float parameter
 
-    from rclpy.signals import SignalHandlerOptions
-
-    context = Context()
-    # rclpy installs its SIGINT/SIGTERM handlers only for the default context unless asked; they shut
-    # the context down, which wakes the executor (a C++ spin never sees Python's KeyboardInterrupt).
-    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.ALL)
-    logger = rclpy.logging.get_logger(NODE_NAME)
-    node = None
-    code = 0
-    try:
-        try:
-            node = PlantNode(context=context)
-        except (ParameterError, PlantConfigurationError) as error:
-            logger.error(f'cannot start: {error}')
-            return 1
-        except ParameterException as error:     # e.g. an integer in a YAML file for a float parameter
-            logger.error(f'cannot start: {error}')
-            return 1
-        executor = _make_executor(context)
-        executor.add_node(node)
-        try:
-            # With a timeout: the events executor's untimed spin does not return after the context is
-            # shut down by a signal (it busy-waits), a timed one does.
-            while context.ok() and not node.finished.done():
-                executor.spin_until_future_complete(node.finished, timeout_sec=0.5)
-        finally:
-            executor.shutdown()
-        code = node.exit_code if node.done else 0
-    except (KeyboardInterrupt, ExternalShutdownException):
-        code = 0
-    finally:
-        if node is not None:
-            node.destroy_node()
-        context.try_shutdown()
-    return code
+    return run_main(NODE_NAME, lambda context: PlantNode(context=context),
+                    (ParameterError, PlantConfigurationError, ParameterException), args)
 
 
 if __name__ == '__main__':

@@ -41,17 +41,16 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
 import time
 
-import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals
+from dct_msgs_py.node_support import descriptor, run_main
 
 from .logic import CalibrationError, Fault, Tcu, TcuOutput, load_calibration
 from .logic.calibration import MODES
@@ -80,17 +79,6 @@ SUPERVISION_PERIOD_S = 0.25   # wall clock
 
 class TcuConfigurationError(ValueError):
     """A node parameter that cannot be used; the message names it and its value."""
-
-
-def _descriptor(description, *, read_only=False, float_range=None, constraints=''):
-    from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-
-    descriptor = ParameterDescriptor(description=description, read_only=read_only,
-                                     additional_constraints=constraints)
-    if float_range is not None:
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=float(float_range[0]), to_value=float(float_range[1]), step=0.0)]
-    return descriptor
 
 
 def value_text(value) -> str:
@@ -162,7 +150,7 @@ class TcuNode(Node):
 
     # ------------------------------------------------------------------------------ set-up
     def _configure(self):
-        self.declare_parameter('calibration_file', '', _descriptor(
+        self.declare_parameter('calibration_file', '', descriptor(
             "TCU calibration: the main file (tcu.yaml layout; the schedule and profile files it names are "
             "read from its folder). '' = the packaged dct_tcu/config/tcu.yaml.", read_only=True))
         path = self.get_parameter('calibration_file').value
@@ -172,28 +160,28 @@ class TcuNode(Node):
         defaults = self.calibration.main.defaults
         all_names = sorted({name for table in tables.values() for name in table})
 
-        self.declare_parameter('mode', defaults.mode, _descriptor(
+        self.declare_parameter('mode', defaults.mode, descriptor(
             "Shift mode: 'comfort' or 'sport' (the schedule of that name) or 'manual' (paddles; the selector "
             "in M gives manual too). Default: the calibration's defaults.mode. Live.",
             constraints=f'one of {", ".join(MODES)}'))
-        self.declare_parameter('profile', '', _descriptor(
+        self.declare_parameter('profile', '', descriptor(
             "Profile name applied to every profile family that has a set of this name (the scenario's "
             "tcu_profile), e.g. 'high' -> upshift, 'gentle' -> launch, 'optimal' -> all; a family's own "
             "parameter wins. '' = none. Live (a running shift or launch keeps its profile).",
             constraints=f"'' or one of {', '.join(all_names)}"))
         for family in PROFILE_FAMILIES:
-            self.declare_parameter(f'{family}_profile', '', _descriptor(
+            self.declare_parameter(f'{family}_profile', '', descriptor(
                 f"{family.replace('_', ' ').capitalize()} pressure-profile set; '' = from 'profile', else the "
                 f"calibration default ({getattr(defaults, family + '_profile')!r}). Live (from the next "
                 f"{'launch' if family == 'launch' else 'shift'}).",
                 constraints=f"'' or one of {', '.join(sorted(tables[family]))}"))
-        self.declare_parameter('wait_for_pedals', True, _descriptor(
+        self.declare_parameter('wait_for_pedals', True, descriptor(
             'Lockstep: answer a plant state only with the pedals stamped like it (a scenario node answers '
             'every state). false: answer each state at once with the last pedals received.', read_only=True))
-        self.declare_parameter('heartbeat_period_s', 1.0, _descriptor(
+        self.declare_parameter('heartbeat_period_s', 1.0, descriptor(
             'Simulated time (s) between heartbeats of /dct/tcu/status and /diagnostics (besides the '
             'on-change messages). Live.', float_range=(0.01, 3600.0)))
-        self.declare_parameter('long_wait_s', 2.0, _descriptor(
+        self.declare_parameter('long_wait_s', 2.0, descriptor(
             'Lockstep: warn (dct_tcu: lockstep) when a plant state has waited this long (wall clock, s) for '
             'its pedals. Live.', float_range=(0.1, 600.0)))
 
@@ -634,54 +622,12 @@ class TcuNode(Node):
 
 
 # ---------------------------------------------------------------------------------- main
-def _make_executor(context):
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-        return SingleThreadedExecutor(context=context)
-    return EventsExecutor(context=context)
-
-
 def main(args=None):
     """``ros2 run dct_tcu tcu_node [--ros-args ...]``: 0 on Ctrl-C/SIGTERM, 1 when it cannot start."""
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    from rclpy.context import Context
     from rclpy.exceptions import ParameterException
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.signals import SignalHandlerOptions
-    from rclpy.task import Future
 
-    context = Context()
-    # rclpy installs its SIGINT/SIGTERM handlers only for the default context unless asked; they shut
-    # the context down, which wakes the executor.
-    rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.ALL)
-    logger = rclpy.logging.get_logger(NODE_NAME)
-    node = None
-    code = 0
-    try:
-        try:
-            node = TcuNode(context=context)
-        except (CalibrationError, TcuConfigurationError, ParameterException) as error:
-            logger.error(f'cannot start: {error}')
-            return 1
-        executor = _make_executor(context)
-        executor.add_node(node)
-        never = Future()
-        try:
-            # With a timeout: the events executor's untimed spin does not return after a signal has shut
-            # the context down (it busy-waits); a timed one does.
-            while context.ok():
-                executor.spin_until_future_complete(never, timeout_sec=0.5)
-        finally:
-            executor.shutdown()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        code = 0
-    finally:
-        if node is not None:
-            node.destroy_node()
-        context.try_shutdown()
-    return code
+    return run_main(NODE_NAME, lambda context: TcuNode(context=context),
+                    (CalibrationError, TcuConfigurationError, ParameterException), args)
 
 
 if __name__ == '__main__':

@@ -27,7 +27,7 @@ from rclpy.node import Node
 
 from dct_msgs_py import qos, topics
 
-from .node_support import declare_parameters, run_main
+from dct_msgs_py.node_support import declare_parameters, run_main
 from .recorder import COMPRESSIONS, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD_S, McapRecorder, RecorderError
 from .recorder import offered_qos_profiles_yaml
 

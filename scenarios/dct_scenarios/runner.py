@@ -196,7 +196,7 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
 
     from .recorder import RecorderError
     from .recorder_node import RecorderConfigurationError, RecorderNode
-    from .node_support import make_executor
+    from dct_msgs_py.node_support import make_executor
     from .scenario_node import ScenarioConfigurationError, ScenarioNode
 
     own_context = context is None

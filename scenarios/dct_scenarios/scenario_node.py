@@ -25,7 +25,7 @@ from rclpy.task import Future
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 
-from .node_support import declare_parameters, run_main
+from dct_msgs_py.node_support import declare_parameters, run_main
 from .raw_cdr import JointStateFields, stamp_ns
 from .scenario import ScenarioError, load_scenario
 

@@ -69,7 +69,7 @@ class StandInTcu(Node):
 
 def main(args=None):
     """As a process: ``python standin_tcu.py [--ros-args ...]`` (the multi-process test)."""
-    from dct_scenarios.node_support import run_main
+    from dct_msgs_py.node_support import run_main
 
     return run_main('standin_tcu', lambda context: StandInTcu(context=context), (), args)
 

@@ -1,15 +1,20 @@
-"""What the nodes of ``dct_scenarios`` share: parameter descriptors, the executor, the ``main()`` loop."""
+"""What every node of the testbench shares: parameter descriptors, the executor, the ``main()`` loop.
+
+It sits in the contract package because every node package depends on it: the plant, the TCU, the
+scenario node and the recorder start, spin and stop the same way.
+"""
 
 from __future__ import annotations
 
 import os
 
 
-def descriptor(description, *, read_only=False, int_range=None, float_range=None):
-    """A ``ParameterDescriptor`` with its description, read-only flag and an optional range."""
+def descriptor(description, *, read_only=False, int_range=None, float_range=None, constraints=''):
+    """A ``ParameterDescriptor`` with its description, read-only flag, an optional range and constraints."""
     from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-    result = ParameterDescriptor(description=description, read_only=read_only)
+    result = ParameterDescriptor(description=description, read_only=read_only,
+                                 additional_constraints=constraints)
     if int_range is not None:
         result.integer_range = [IntegerRange(from_value=int_range[0], to_value=int_range[1], step=1)]
     if float_range is not None:
@@ -39,7 +44,7 @@ def run_main(node_name, make_node, startup_errors, args=None, finish=None) -> in
 
     ``make_node(context)`` builds the node; an exception in ``startup_errors`` is logged and gives exit
     code 1. The node is spun until the context is shut down or, when the node has a ``finished``
-    future, until that is done. ``finish(node)`` runs before the node is destroyed (e.g. closing a file);
+    future, until that is done; then a node's ``exit_code`` attribute, if it has one, is the exit code. ``finish(node)`` runs before the node is destroyed (e.g. closing a file);
     its exception is logged and gives exit code 1.
     """
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -72,6 +77,8 @@ def run_main(node_name, make_node, startup_errors, args=None, finish=None) -> in
                     executor.spin_once(timeout_sec=0.02)
         finally:
             executor.shutdown()
+        if until.done():
+            code = getattr(node, 'exit_code', 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 0
     finally:
