@@ -75,3 +75,15 @@ def test_3_2_downshift_on_the_brake_and_on_a_tip_in(recordings, name):
     first = shifts(s)[0]
     assert (first.from_gear, first.to_gear) == (3, 2)
     assert 0.15 <= first.duration_s <= 1.5
+
+
+def test_a_closed_loop_run_with_the_real_tcu_is_byte_deterministic(tmp_path):
+    from dct_scenarios.runner import run_scenario
+    from scenarios.recordings import by_topic_bytes
+
+    for name in ('a', 'b'):
+        run_scenario('paper_upshift_12_optimal', tmp_path / f'{name}.mcap')
+    first, second = by_topic_bytes(tmp_path / 'a.mcap'), by_topic_bytes(tmp_path / 'b.mcap')
+    assert set(first) == set(second) and len(first) == 6
+    for topic in first:
+        assert first[topic] == second[topic], topic
