@@ -60,18 +60,22 @@ def configure_test_process():
     if _state['domain_id'] is None:
         _state['domain_id'] = _pick_domain_id()
         _state['log_dir'] = tempfile.mkdtemp(prefix='dct_test_ros_log_')
+        # The plant's on-disk step-matrix cache: shared by the session's processes, not the user's.
+        _state['matrix_cache'] = tempfile.mkdtemp(prefix='dct_test_matrices_')
     for name in _SCRUBBED_VARIABLES:
         os.environ.pop(name, None)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'OFF'
     os.environ['ROS_DOMAIN_ID'] = str(_state['domain_id'])
     os.environ['ROS_LOG_DIR'] = _state['log_dir']
+    os.environ['DCT_SIL_MATRIX_CACHE'] = _state['matrix_cache']
     return dict(domain_id=_state['domain_id'], log_dir=_state['log_dir'])
 
 
 def cleanup_test_process():
     """Remove the session's ROS log folder."""
-    if _state['log_dir']:
-        shutil.rmtree(_state['log_dir'], ignore_errors=True)
+    for folder in ('log_dir', 'matrix_cache'):
+        if _state.get(folder):
+            shutil.rmtree(_state[folder], ignore_errors=True)
 
 
 def domain_id():

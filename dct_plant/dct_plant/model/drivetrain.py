@@ -40,6 +40,7 @@ from scipy.linalg import null_space
 
 from . import exponential_integrator as ei
 from .parameters import PlantParameters
+from .step_matrix_cache import StepMatrixCache
 from .synchronizer import NO_GEAR, REVERSE
 from .torsional_spring_damper import GROUND, TorsionalSpringDamper
 
@@ -117,7 +118,8 @@ class Drivetrain:
         self.mount = TorsionalSpringDamper('mount', params.mount.stiffness_nm_per_rad,
                                            params.mount.damping_nms_per_rad, BLOCK, GROUND)
         self._linear_torque = self._linear_torque_matrix()
-        self.step_matrices = lru_cache(maxsize=None)(self._build)
+        self._disk = StepMatrixCache()
+        self.step_matrices = lru_cache(maxsize=None)(self._cached_build)
 
     def shaft_ratio(self, gear: int) -> float:
         """Shaft speed per output (axle) speed with ``gear`` meshed: i_n * i_a (negative in reverse)."""
@@ -175,6 +177,16 @@ class Drivetrain:
     def reflected_inertia(self, topology: Topology, body: int) -> float:
         """Inertia felt at ``body``: everything rigidly tied to it, reflected by the gear ratios squared."""
         return 1.0 / self.constrained_inverse_mass(topology)[body, body]
+
+    def _cached_build(self, topology: Topology, h: float) -> StepMatrices:
+        key = (repr(self.params), tuple(topology), repr(h))
+        arrays = self._disk.load(key)
+        if arrays is None:
+            built = self._build(topology, h)
+            self._disk.store(key, {'stacked': built.stacked, 'projection': built.projection})
+            return built
+        _, names = self.constraints(topology)
+        return StepMatrices(arrays['stacked'], names, arrays['projection'])
 
     def _build(self, topology: Topology, h: float) -> StepMatrices:
         g, names = self.constraints(topology)
