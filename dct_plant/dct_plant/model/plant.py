@@ -173,6 +173,14 @@ class DctPlant:
 
     # ----------------------------------------------------------------------------------------- set-up
     def reset(self, initial: InitialConditions) -> None:
+        """Start again from ``initial``; an impossible start (a locked clutch without a gear, a gear on the
+        wrong shaft, 5th with reverse) raises ``ValueError``."""
+        if initial.clutch1_locked and initial.clutch2_locked:
+            raise ValueError('both clutches cannot start locked')
+        for locked, gear, name in ((initial.clutch1_locked, initial.odd_gear, 'clutch1'),
+                                   (initial.clutch2_locked, initial.even_gear, 'clutch2')):
+            if locked and gear == NO_GEAR:
+                raise ValueError(f'{name} cannot start locked with no gear meshed on its shaft')
         dt = self.drivetrain
         self.engine.reset()
         self.clutch1.reset()
@@ -183,12 +191,6 @@ class DctPlant:
         hollow = dt.shaft_ratio(initial.odd_gear) * output if initial.odd_gear else 0.0
         solid = dt.shaft_ratio(initial.even_gear) * output if initial.even_gear else 0.0
         idle = self.params.engine.idle_speed_radps
-        if initial.clutch1_locked and initial.clutch2_locked:
-            raise ValueError('both clutches cannot start locked')
-        for locked, gear, name in ((initial.clutch1_locked, initial.odd_gear, 'clutch1'),
-                                   (initial.clutch2_locked, initial.even_gear, 'clutch2')):
-            if locked and gear == NO_GEAR:
-                raise ValueError(f'{name} cannot start locked with no gear meshed on its shaft')
         if initial.clutch1_locked:
             engine_speed = hollow
         elif initial.clutch2_locked:
