@@ -175,6 +175,81 @@ def _cmd_run(args):
     return 0
 
 
+def _read_for_analysis(command, path):
+    """(recording, None) or (None, exit code) with the error printed."""
+    import warnings
+
+    from dct_scenarios.analysis.reader import RecordingError, TruncatedRecordingWarning, read_recording
+
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter('always', TruncatedRecordingWarning)
+            recording = read_recording(path)
+    except FileNotFoundError:
+        print(f'dct-sim {command}: {path}: no such file', file=sys.stderr)
+        return None, 2
+    except RecordingError as error:
+        print(f'dct-sim {command}: {error}', file=sys.stderr)
+        return None, 1
+    for warning in caught:
+        print(f'dct-sim {command}: warning: {warning.message}', file=sys.stderr)
+    return recording, None
+
+
+def _fmt(value, width=9):
+    if value is None:
+        return '-'.rjust(width)
+    if isinstance(value, float):
+        return f'{value:{width}.3f}'
+    return str(value).rjust(width)
+
+
+def _cmd_analyze(args):
+    import json
+
+    from dct_scenarios.analysis.metrics import analyze
+
+    recording, code = _read_for_analysis('analyze', args.file)
+    if recording is None:
+        return code
+    summary, shifts = analyze(recording)
+    if args.json:
+        print(json.dumps({'summary': summary, 'shifts': shifts}, indent=2))
+        return 0
+    print(f'{args.file}: {summary["sim_time_s"]:.2f} s simulated, {summary["distance_m"]:.1f} m, '
+          f'max {summary["max_speed_mps"]:.2f} m/s, {summary["launch_count"]} launch(es), '
+          f'{summary["shift_count"]} shift(s), energy residual {summary["energy_residual_j"]:.3g} J '
+          f'(ratio {summary["energy_residual_ratio"]:.2e})')
+    columns = (('kind', 'kind'), ('gears', None), ('start_s', 'start_s'), ('dur_s', 'duration_s'),
+               ('torque_s', 'torque_phase_s'), ('inert_s', 'inertia_phase_s'), ('v0_mps', 'speed_at_start_mps'),
+               ('thr0', 'throttle_at_start'), ('jerk', 'peak_jerk_mps3'), ('vdv', 'vdv_mps175'),
+               ('hole', 'torque_hole_ratio'), ('oversh', 'overshoot_ratio'), ('flare', 'engine_flare_radps'),
+               ('tieup_s', 'tie_up_s'), ('E_cl1_J', None), ('E_cl2_J', None), ('lock_s', 'time_to_lock_s'))
+    print(' '.join(name.rjust(9) for name, _k in columns))
+    for shift in shifts:
+        cells = []
+        for name, key in columns:
+            if name == 'gears':
+                cells.append(f'{shift["from_gear"]}->{shift["to_gear"]}'.rjust(9))
+            elif name.startswith('E_cl'):
+                cells.append(_fmt(shift['clutch_energy_j']['clutch' + name[4]]))
+            else:
+                cells.append(_fmt(shift[key]))
+        print(' '.join(cells))
+    return 0
+
+
+def _cmd_export(args):
+    from dct_scenarios.analysis.export import export_csv
+
+    recording, code = _read_for_analysis('export', args.file)
+    if recording is None:
+        return code
+    rows_written = export_csv(recording, args.csv)
+    print(f'{args.csv}: {rows_written} rows')
+    return 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='dct-sim',
@@ -215,6 +290,21 @@ def build_parser():
     run.add_argument('--quiet', action='store_true', help='no progress line')
     run.add_argument('--verbose', action='store_true', help="show the nodes' ROS log messages (INFO and up)")
     run.set_defaults(func=_cmd_run)
+
+    analyze = sub.add_parser(
+        'analyze', help='detect launches and shifts in a recording and print their metrics',
+        description='Read an MCAP recording, detect every launch, upshift and downshift and print the '
+                    'shift-quality metrics and a run summary (definitions in README "Analysis").')
+    analyze.add_argument('file', metavar='FILE.mcap')
+    analyze.add_argument('--json', action='store_true',
+                         help='print {"summary": {...}, "shifts": [...]} as JSON')
+    analyze.set_defaults(func=_cmd_analyze)
+
+    export = sub.add_parser('export', help='export a recording as CSV, one row per control step',
+                            description='Write one CSV row per control step, units in the column names.')
+    export.add_argument('file', metavar='FILE.mcap')
+    export.add_argument('--csv', metavar='OUT.csv', required=True, help='the CSV file to write')
+    export.set_defaults(func=_cmd_export)
     return parser
 
 

@@ -1,0 +1,66 @@
+"""Timing of the analysis of a long recording (a benchmark command, not a test).
+
+    .venv/bin/python -m dct_scenarios.analysis.bench --make /tmp/long_drive.mcap   # record 1800 s first
+    .venv/bin/python -m dct_scenarios.analysis.bench /tmp/long_drive.mcap
+
+``--make`` writes a scenario of ``--cycles`` (default 30) 60 s cycles -- brake held, WOT launch through the
+gears for 25 s, lift off, brake 0.5 from 30 s to a stop -- next to the output and records it closed loop with
+the real TCU (``dct-sim run``), then times it. The timing is read + metrics + CSV export, wall clock.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+def long_drive_yaml(cycles=30):
+    throttle, brake = [], []
+    for c in range(cycles):
+        t0 = 60.0 * c
+        throttle += [(t0, 0.0), (t0 + 0.6, 0.0), (t0 + 0.7, 1.0), (t0 + 25.0, 1.0), (t0 + 25.5, 0.0)]
+        brake += [(t0, 1.0), (t0 + 0.5, 0.0), (t0 + 30.0, 0.5), (t0 + 50.0, 1.0)]
+
+    def points(p):
+        return '[' + ', '.join(f'[{a:.1f}, {b:.1f}]' for a, b in p) + ']'
+
+    return (f'description: {cycles} WOT / brake-to-stop cycles (analysis benchmark)\n'
+            f'end_time_s: {60.0 * cycles:.1f}\ntcu_profile: optimal\ntcu_mode: comfort\n'
+            'initial: {speed_kmh: 0.0, selector: D, gear: 1}\ninputs:\n'
+            f'  throttle:\n    interpolation: linear\n    points: {points(throttle)}\n'
+            f'  brake:\n    interpolation: previous\n    points: {points(brake)}\n')
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog='python -m dct_scenarios.analysis.bench')
+    parser.add_argument('file', metavar='FILE.mcap')
+    parser.add_argument('--make', action='store_true', help='record the long drive to FILE.mcap first')
+    parser.add_argument('--cycles', type=int, default=30)
+    args = parser.parse_args(argv)
+    path = Path(args.file)
+    if args.make:
+        scenario = path.with_suffix('.yaml')
+        scenario.write_text(long_drive_yaml(args.cycles))
+        subprocess.run([str(Path(sys.executable).with_name('dct-sim')), 'run', str(scenario), '--out', str(path),
+                        '--quiet'], check=True)
+    begin = time.perf_counter()
+    from dct_scenarios.analysis.metrics import analyze
+    from dct_scenarios.analysis.reader import read_recording
+    imported = time.perf_counter()
+    recording = read_recording(path)
+    read = time.perf_counter()
+    summary, shifts = analyze(recording)
+    analysed = time.perf_counter()
+    size = sum(a.nbytes for a in recording.state.values()) if recording.state else 0
+    print(f'{path}: {summary["sim_time_s"]:.0f} s simulated, {len(recording)} plant states, '
+          f'{sum(recording.message_counts.values())} messages read, {len(shifts)} events')
+    print(f'  import {imported - begin:.2f} s, read {read - imported:.2f} s, metrics {analysed - read:.2f} s, '
+          f'total {analysed - begin:.2f} s (state arrays {size / 1e6:.0f} MB)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,54 @@
+"""Per-step CSV export of a recording: one row per control step (plant state stamp), units in the names.
+
+Columns (:data:`CSV_COLUMNS`, then every other plant state column as ``<row>_<slot>``): the pedals
+(``throttle``, ``brake``, NaN where a step had no pedals message), ``gear`` (the driving gear: the engaged
+gear of the locked clutch, 0 when none is locked, see :func:`.metrics.driving_gear`), ``target_gear`` (the
+TCU status key ``target_gear`` held from each ``/dct/tcu/status`` message, NaN before the first), the
+vehicle, engine, output shaft and clutch signals of the plant state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .metrics import driving_gear
+
+CSV_COLUMNS = (
+    ('time_s', lambda r: r.t_s),
+    ('throttle', lambda r: r.pedals['throttle']),
+    ('brake', lambda r: r.pedals['brake']),
+    ('gear', lambda r: driving_gear(r).astype(float)),
+    ('target_gear', lambda r: r.status['target_gear']),
+    ('vehicle_speed_mps', lambda r: r.velocity('vehicle')),
+    ('vehicle_accel_mps2', lambda r: r.position('vehicle_accel')),
+    ('distance_m', lambda r: r.position('vehicle')),
+    ('engine_speed_radps', lambda r: r.velocity('engine')),
+    ('engine_torque_nm', lambda r: r.effort('engine')),
+    ('output_torque_nm', lambda r: r.effort('output_shaft')),
+    ('cl1_pressure_pa', lambda r: r.effort('clutch1_pressure')),
+    ('cl2_pressure_pa', lambda r: r.effort('clutch2_pressure')),
+    ('cl1_slip_radps', lambda r: r.velocity('clutch1')),
+    ('cl2_slip_radps', lambda r: r.velocity('clutch2')),
+    ('cl1_torque_nm', lambda r: r.effort('clutch1')),
+    ('cl2_torque_nm', lambda r: r.effort('clutch2')),
+    ('cl1_state', lambda r: r.position('clutch1')),
+    ('cl2_state', lambda r: r.position('clutch2')),
+    ('cl1_command_pa', lambda r: r.command['clutch1.effort']),
+    ('cl2_command_pa', lambda r: r.command['clutch2.effort']),
+    ('torque_reduction_nm', lambda r: r.command['torque_reduction.effort']),
+    ('input_shaft_speed_radps', lambda r: r.velocity('input_shaft')),
+    ('hollow_shaft_speed_radps', lambda r: r.velocity('hollow_shaft')),
+    ('solid_shaft_speed_radps', lambda r: r.velocity('solid_shaft')),
+    ('output_speed_radps', lambda r: r.velocity('output_shaft')),
+    ('odd_gear', lambda r: r.position('odd_gear')),
+    ('even_gear', lambda r: r.position('even_gear')),
+    ('grade_rad', lambda r: r.pedals['grade_rad']),
+)
+
+
+def export_csv(rec, out_path):
+    """Write the CSV; returns the number of rows."""
+    names = [name for name, _f in CSV_COLUMNS]
+    data = np.column_stack([np.asarray(f(rec), dtype=float) for _n, f in CSV_COLUMNS])
+    np.savetxt(out_path, data, delimiter=',', header=','.join(names), comments='', fmt='%.10g')
+    return len(data)

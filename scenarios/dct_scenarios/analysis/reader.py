@@ -1,0 +1,541 @@
+"""A streaming reader of DCT recordings (MCAP, ROS 2 profile) into numpy time series by the contract's names.
+
+Plain Python, numpy and the ``mcap`` library's record classes; no rclpy, nothing deserialized into message
+objects. :func:`read_recording` walks the file once, record by record (one chunk in memory at a time):
+
+* the outer records are framed here (opcode, length) so that the per-message indexes, the summary and
+  anything unknown are skipped without parsing;
+* each chunk is decompressed (zstd, lz4 or none) and its messages of the four topics used are collected
+  as raw CDR bytes; at the end of the chunk each topic's batch is decoded **vectorised**: the byte layout
+  of a fixed-layout ``sensor_msgs/JointState`` (same frame id, names and array lengths every step, as the
+  contract says) or ``sensor_msgs/Joy`` is worked out once from the first message, the batch becomes one
+  ``(n, message length)`` uint8 array, every message is checked to have the same names/counts bytes, and
+  the wanted float64 columns are sliced out with numpy (a message whose layout differs is decoded on its
+  own, so a change of layout is still read correctly);
+* the decoded columns go into preallocated arrays that grow by doubling and are trimmed in place at the
+  end: memory is the arrays themselves plus one chunk.
+
+``/dct/tcu/status`` (a ``diagnostic_msgs/DiagnosticArray``, low rate) is decoded message by message.
+
+Time base: the plant state's header stamps (simulated time, ``t = stamp - first stamp`` is *not* applied:
+``t_s`` is the stamp in seconds). The command and the pedals are stamped with the state they answer and are
+put on the state's time base by stamp (NaN where a step has no answer). The TCU status keys ``gear``,
+``target_gear`` and ``shift_phase`` are held (zero-order) from each status message onto the state steps.
+
+Bad input raises :class:`RecordingError` naming what is missing: not an MCAP file (magic), a profile other
+than ``ros2``, no ``/dct/plant/state`` channel or one of another type or encoding, a plant state without
+one of the contract's rows. A truncated file (no ``DataEnd`` record, e.g. a recorder killed mid-run) is read
+up to its last complete chunk, with a :class:`TruncatedRecordingWarning` saying so (also kept in
+``Recording.warnings``).
+"""
+
+from __future__ import annotations
+
+import struct
+import warnings
+from dataclasses import dataclass, field
+from io import BytesIO
+from pathlib import Path
+
+import numpy as np
+
+from dct_msgs_py import rows, topics
+
+MAGIC = b'\x89MCAP0\r\n'
+OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
+OP_METADATA, OP_DATA_END = 0x0C, 0x0F
+
+JOINT_STATE = 'sensor_msgs/msg/JointState'
+JOY = 'sensor_msgs/msg/Joy'
+DIAGNOSTIC_ARRAY = 'diagnostic_msgs/msg/DiagnosticArray'
+
+_SLOT_OF = {'position': rows.POSITION, 'velocity': rows.VELOCITY, 'effort': rows.EFFORT}
+
+# Plant state columns kept: every slot the contract uses ("row.slot").
+STATE_COLUMNS = tuple(f'{row}.{slot}'
+                      for row, *fields in rows.PLANT_STATE_LAYOUT
+                      for slot, used in zip(rows.SLOT_NAMES, fields) if used is not None)
+COMMAND_COLUMNS = tuple(f'{row}.{rows.SLOT_NAMES[slot]}' for row, slot, _f in rows.TCU_COMMAND_LAYOUT)
+PEDAL_COLUMNS = rows.PEDAL_AXES + rows.PEDAL_BUTTONS
+STATUS_KEYS_HELD = ('gear', 'target_gear', 'shift_phase')
+SHIFT_STATUS_NAME = 'dct_tcu: shift'
+
+_U16, _U32, _U64 = struct.Struct('<H'), struct.Struct('<I'), struct.Struct('<Q')
+_MESSAGE_HEAD = struct.Struct('<HIQQ')          # channel id, sequence, log time, publish time
+_CHUNK_HEAD = struct.Struct('<QQQI')            # start, end, uncompressed size, uncompressed crc
+_RECORD_HEAD = struct.Struct('<BQ')
+
+
+class RecordingError(ValueError):
+    """The file is not a DCT recording this reader can analyse; the message says what is missing."""
+
+
+class TruncatedRecordingWarning(UserWarning):
+    """The recording ends before its DataEnd record; it was read up to its last complete chunk."""
+
+
+@dataclass
+class Recording:
+    """The time series of one recording, on the plant state's steps.
+
+    ``state['engine.velocity']`` etc. (every contract row and used slot), ``command['clutch1.effort']`` …,
+    ``pedals['throttle']`` …, ``status['target_gear']`` … are float64 arrays of length ``len(t_s)``.
+    """
+
+    path: Path
+    t_s: np.ndarray
+    state: dict
+    command: dict
+    pedals: dict
+    status: dict
+    stamp_ns: np.ndarray = None                         # the state's header stamps, integer ns
+    shift_records: list = field(default_factory=list)   # [(t_s, {key: value})] of 'dct_tcu: shift'
+    metadata: dict = field(default_factory=dict)        # metadata records by name
+    message_counts: dict = field(default_factory=dict)  # topic -> messages read
+    warnings: list = field(default_factory=list)
+    truncated: bool = False
+    chunks: int = 0
+
+    def __len__(self):
+        return len(self.t_s)
+
+    def position(self, row):
+        return self.state[f'{row}.position']
+
+    def velocity(self, row):
+        return self.state[f'{row}.velocity']
+
+    def effort(self, row):
+        return self.state[f'{row}.effort']
+
+
+# ----------------------------------------------------------------------------------- storage
+class _Columns:
+    """float64 columns appended in blocks; capacity doubles, trimmed in place by :meth:`finish`."""
+
+    def __init__(self, width, capacity=4096):
+        self.data = np.empty((capacity, width))
+        self.stamps = np.empty(capacity, dtype=np.int64)
+        self.n = 0
+
+    def append(self, stamps, block):
+        m = len(stamps)
+        need = self.n + m
+        if need > len(self.stamps):
+            capacity = max(need, 2 * len(self.stamps))
+            self.data.resize((capacity, self.data.shape[1]), refcheck=False)
+            self.stamps.resize(capacity, refcheck=False)
+        self.data[self.n:need] = block
+        self.stamps[self.n:need] = stamps
+        self.n = need
+
+    def finish(self):
+        self.data.resize((self.n, self.data.shape[1]), refcheck=False)
+        self.stamps.resize(self.n, refcheck=False)
+        if self.n > 1 and np.any(np.diff(self.stamps) < 0):     # a layout change decoded out of order
+            order = np.argsort(self.stamps, kind='stable')
+            self.stamps, self.data = self.stamps[order], self.data[order]
+        return self.stamps, self.data
+
+
+# ------------------------------------------------------------------------------ CDR layouts
+def _align(at, size):
+    return at + (-(at - 4)) % size
+
+
+def _endian(data, topic):
+    if len(data) < 12 or data[0] != 0 or data[1] not in (0, 1):
+        raise RecordingError(f'{topic}: message is not CDR (encapsulation header {bytes(data[:4])!r})')
+    return '<' if data[1] == 1 else '>'
+
+
+def _skip_frame_id(data, order):
+    at = 12                                             # 4-byte encapsulation + stamp (sec, nanosec)
+    (length,) = struct.unpack_from(order + 'I', data, at)
+    return _align(at + 4 + length, 4)
+
+
+def _frame_id_end(data, order):
+    (length,) = struct.unpack_from(order + 'I', data, 12)
+    return 16 + length
+
+
+class _JointStateLayout:
+    """Byte layout of one JointState shape: where each wanted ``row.slot`` float64 lies."""
+
+    def __init__(self, data, wanted, topic):
+        order = _endian(data, topic)
+        u32 = struct.Struct(order + 'I')
+        at = _skip_frame_id(data, order)
+        padding = [(_frame_id_end(data, order), at)]
+        (n_names,) = u32.unpack_from(data, at)
+        at += 4
+        names = []
+        for _ in range(n_names):
+            padding.append((at, _align(at, 4)))
+            at = _align(at, 4)
+            (length,) = u32.unpack_from(data, at)
+            names.append(bytes(data[at + 4:at + 4 + length - 1]).decode('utf-8', 'replace'))
+            at += 4 + length
+        starts, counts = [], []
+        for _slot in range(3):
+            padding.append((at, _align(at, 4)))
+            at = _align(at, 4)
+            (count,) = u32.unpack_from(data, at)
+            at += 4
+            if count:
+                padding.append((at, _align(at, 8)))
+                at = _align(at, 8)
+            starts.append(at)
+            counts.append(count)
+            padding.append((at, at + 8 * count))       # the values: not part of the layout
+            at += 8 * count
+        self.check_end = starts[2]                      # frame id, names and the three counts
+        index = {name: i for i, name in enumerate(names)}
+        missing = [c for c in wanted if c.split('.')[0] not in index]
+        if missing:
+            rows_missing = sorted({c.split('.')[0] for c in missing})
+            raise RecordingError(f'{topic}: the JointState lacks the rows {", ".join(rows_missing)} '
+                                 f'(it has {len(names)} rows: {", ".join(names[:8])}{" ..." if len(names) > 8 else ""})')
+        self.offsets = []
+        self.slots = [(starts[s], counts[s], []) for s in range(3)]   # per slot: start, count, [(j, i)]
+        for j, column in enumerate(wanted):
+            row, slot = column.split('.')
+            s, i = _SLOT_OF[slot], index[row]
+            if i >= counts[s]:
+                raise RecordingError(f'{topic}: row {row!r} has no {slot} value ({counts[s]} {slot} values '
+                                     f'for {len(names)} names)')
+            self.offsets.append(starts[s] + 8 * i)
+            self.slots[s][2].append((j, i))
+        self.length = len(data)
+        self.key = bytes(data[12:self.check_end])
+        self.mask = _significant(padding, self.check_end)
+        self.dtype = np.dtype(order + 'f8')
+        self.order = order
+
+    def decode(self, arr):
+        """(n, length) uint8 -> (n, wanted) float64."""
+        n = arr.shape[0]
+        out = np.empty((n, len(self.offsets)))
+        for start, count, pairs in self.slots:
+            if pairs:
+                block = np.ascontiguousarray(arr[:, start:start + 8 * count]).view(self.dtype)
+                js, idx = zip(*pairs)
+                out[:, list(js)] = block[:, list(idx)]
+        return out
+
+
+class _JoyLayout:
+    """Byte layout of a Joy with a given frame id and axes / buttons counts."""
+
+    def __init__(self, data, topic):
+        order = _endian(data, topic)
+        u32 = struct.Struct(order + 'I')
+        at = _skip_frame_id(data, order)
+        padding = [(_frame_id_end(data, order), at)]
+        (n_axes,) = u32.unpack_from(data, at)
+        self.axes_at = at + 4
+        padding.append((self.axes_at, self.axes_at + 4 * n_axes))
+        at = _align(self.axes_at + 4 * n_axes, 4)
+        (n_buttons,) = u32.unpack_from(data, at)
+        self.buttons_at = at + 4
+        self.check_end = self.buttons_at
+        if n_axes < len(rows.PEDAL_AXES) or n_buttons < len(rows.PEDAL_BUTTONS):
+            raise RecordingError(f'{topic}: Joy has {n_axes} axes and {n_buttons} buttons, the contract has '
+                                 f'{len(rows.PEDAL_AXES)} and {len(rows.PEDAL_BUTTONS)}')
+        self.length = len(data)
+        self.key = bytes(data[12:self.check_end])
+        self.mask = _significant(padding, self.check_end)
+        self.f4, self.i4 = np.dtype(order + 'f4'), np.dtype(order + 'i4')
+        self.order = order
+
+    def decode(self, arr):
+        na, nb = len(rows.PEDAL_AXES), len(rows.PEDAL_BUTTONS)
+        axes = np.ascontiguousarray(arr[:, self.axes_at:self.axes_at + 4 * na]).view(self.f4)
+        buttons = np.ascontiguousarray(arr[:, self.buttons_at:self.buttons_at + 4 * nb]).view(self.i4)
+        return np.hstack([axes.astype(np.float64), buttons.astype(np.float64)])
+
+
+def _significant(padding, end):
+    """Mask of the bytes 12..end that fix the layout: not values, not alignment padding (CDR writers
+    leave padding uninitialised, so it may differ from message to message)."""
+    mask = np.ones(end - 12, dtype=bool)
+    for a, b in padding:
+        lo, hi = max(a, 12), min(b, end)
+        if hi > lo:
+            mask[lo - 12:hi - 12] = False
+    return mask
+
+
+def _same_layout(layout, data):
+    if len(data) != layout.length:
+        return False
+    got = np.frombuffer(data, dtype=np.uint8, count=layout.check_end - 12, offset=12)
+    return bool((got[layout.mask] == np.frombuffer(layout.key, dtype=np.uint8)[layout.mask]).all())
+
+
+def _stamps(arr, order):
+    sec = np.ascontiguousarray(arr[:, 4:8]).view(np.dtype(order + 'i4'))[:, 0].astype(np.int64)
+    nsec = np.ascontiguousarray(arr[:, 8:12]).view(np.dtype(order + 'u4'))[:, 0].astype(np.int64)
+    return sec * 1_000_000_000 + nsec
+
+
+class _Batcher:
+    """Collects one topic's raw messages of a chunk and decodes them in one go."""
+
+    def __init__(self, topic, make_layout, width):
+        self.topic = topic
+        self.make_layout = make_layout
+        self.layout = None
+        self.pending = []
+        self.columns = _Columns(width)
+        self.count = 0
+
+    def flush(self):
+        if not self.pending:
+            return
+        pending = self.pending[:]
+        self.pending.clear()
+        self.count += len(pending)
+        if self.layout is None:
+            self.layout = self.make_layout(pending[0])
+        layout = self.layout
+        same = [d for d in pending if len(d) == layout.length]
+        if len(same) == len(pending):
+            arr = np.frombuffer(b''.join(same), dtype=np.uint8).reshape(len(same), layout.length)
+            key = np.frombuffer(layout.key, dtype=np.uint8)
+            ok = (arr[:, 12:layout.check_end] == key)[:, layout.mask].all(axis=1)
+            if ok.all():
+                self.columns.append(_stamps(arr, layout.order if hasattr(layout, 'order') else '<'),
+                                    layout.decode(arr))
+                return
+        for data in pending:                            # a change of layout: one by one
+            if not _same_layout(layout, data):
+                layout = self.layout = self.make_layout(data)
+            arr = np.frombuffer(data, dtype=np.uint8).reshape(1, len(data))
+            self.columns.append(_stamps(arr, getattr(layout, 'order', '<')), layout.decode(arr))
+
+
+# ------------------------------------------------------------------------- DiagnosticArray
+def decode_diagnostic_array(data):
+    """(stamp_ns, [(level, name, message, hardware_id, {key: value})]) of a raw DiagnosticArray."""
+    order = _endian(data, 'DiagnosticArray')
+    u32 = struct.Struct(order + 'I')
+    sec, nsec = struct.unpack_from(order + 'iI', data, 4)
+
+    def string(at):
+        at = _align(at, 4)
+        (length,) = u32.unpack_from(data, at)
+        return bytes(data[at + 4:at + 3 + length]).decode('utf-8', 'replace'), at + 4 + length
+
+    at = _skip_frame_id(data, order)
+    (n_status,) = u32.unpack_from(data, at)
+    at += 4
+    statuses = []
+    for _ in range(n_status):
+        level = data[at]
+        name, at = string(at + 1)
+        message, at = string(at)
+        hardware_id, at = string(at)
+        at = _align(at, 4)
+        (n_values,) = u32.unpack_from(data, at)
+        at += 4
+        values = {}
+        for _ in range(n_values):
+            key, at = string(at)
+            value, at = string(at)
+            values[key] = value
+        statuses.append((level, name, message, hardware_id, values))
+    return sec * 1_000_000_000 + nsec, statuses
+
+
+# --------------------------------------------------------------------------------- framing
+class _Truncated(Exception):
+    pass
+
+
+def _read_exact(stream, n):
+    data = stream.read(n)
+    if len(data) != n:
+        raise _Truncated()
+    return data
+
+
+def _parse(record_class, payload):
+    from mcap.data_stream import ReadDataStream
+    return record_class.read(ReadDataStream(BytesIO(payload)))
+
+
+def _decompress(compression, data, size):
+    if compression == '':
+        return data
+    if compression == 'zstd':
+        import zstandard
+        return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+    if compression == 'lz4':
+        import lz4.frame
+        return lz4.frame.decompress(data)
+    raise RecordingError(f'chunk compression {compression!r} is not supported (zstd, lz4 or none)')
+
+
+def read_recording(path) -> Recording:
+    """Read a recording into a :class:`Recording` (see the module docstring for what is checked)."""
+    from mcap.records import Channel, Header, Metadata, Schema
+
+    path = Path(path)
+    schemas, channels = {}, {}
+    handlers = {}                                       # channel id -> callable(data)
+    metadata, recording_warnings = {}, []
+    status_messages = []
+    state = _Batcher(topics.PLANT_STATE, lambda d: _JointStateLayout(d, STATE_COLUMNS, topics.PLANT_STATE),
+                     len(STATE_COLUMNS))
+    command = _Batcher(topics.TCU_COMMAND,
+                       lambda d: _JointStateLayout(d, COMMAND_COLUMNS, topics.TCU_COMMAND), len(COMMAND_COLUMNS))
+    pedals = _Batcher(topics.PEDALS, lambda d: _JoyLayout(d, topics.PEDALS), len(PEDAL_COLUMNS))
+    batchers = {topics.PLANT_STATE: (state, JOINT_STATE), topics.TCU_COMMAND: (command, JOINT_STATE),
+                topics.PEDALS: (pedals, JOY)}
+    header = None
+    chunks = 0
+    complete = False
+
+    def register(channel):
+        channels[channel.id] = channel
+        schema = schemas.get(channel.schema_id)
+        type_name = schema.name if schema is not None else '?'
+        if channel.topic in batchers:
+            batcher, expected = batchers[channel.topic]
+            if type_name != expected or channel.message_encoding != 'cdr':
+                raise RecordingError(f'{channel.topic} is {type_name} in {channel.message_encoding!r}, '
+                                     f'expected {expected} in cdr')
+            handlers[channel.id] = batcher.pending.append
+        elif channel.topic == topics.TCU_STATUS and type_name == DIAGNOSTIC_ARRAY:
+            handlers[channel.id] = status_messages.append
+
+    def records(data, inside_chunk):
+        nonlocal complete
+        at, end = 0, len(data)
+        unpack_head, unpack_message = _RECORD_HEAD.unpack_from, _MESSAGE_HEAD.unpack_from
+        while at < end:
+            if end - at < 9:
+                raise _Truncated()
+            opcode, length = unpack_head(data, at)
+            at += 9
+            if at + length > end:
+                raise _Truncated()
+            if opcode == OP_MESSAGE:
+                channel_id = unpack_message(data, at)[0]
+                handler = handlers.get(channel_id)
+                if handler is not None:
+                    handler(data[at + 22:at + length])
+            elif opcode == OP_SCHEMA:
+                schema = _parse(Schema, data[at:at + length])
+                schemas[schema.id] = schema
+            elif opcode == OP_CHANNEL:
+                register(_parse(Channel, data[at:at + length]))
+            at += length
+
+    with open(path, 'rb') as stream:
+        magic = stream.read(8)
+        if magic != MAGIC:
+            raise RecordingError(f'{path}: not an MCAP file (starts with {magic!r}, not the MCAP magic)')
+        try:
+            while True:
+                opcode, length = _RECORD_HEAD.unpack(_read_exact(stream, 9))
+                if opcode == OP_CHUNK:
+                    payload = _read_exact(stream, length)
+                    _start, _end, size, _crc = _CHUNK_HEAD.unpack_from(payload, 0)
+                    at = _CHUNK_HEAD.size
+                    (n,) = _U32.unpack_from(payload, at)
+                    compression = payload[at + 4:at + 4 + n].decode()
+                    at += 4 + n
+                    (n,) = _U64.unpack_from(payload, at)
+                    try:
+                        body = _decompress(compression, payload[at + 8:at + 8 + n], size)
+                    except RecordingError:
+                        raise
+                    except Exception as error:          # a damaged chunk: stop before it
+                        raise _Truncated() from error
+                    before = {b: len(b.pending) for b, _t in batchers.values()}
+                    try:
+                        records(memoryview(body), True)
+                    except _Truncated:
+                        for b, count in before.items():
+                            del b.pending[count:]
+                        raise
+                    for batcher, _type in batchers.values():
+                        batcher.flush()
+                    chunks += 1
+                elif opcode == OP_HEADER:
+                    header = _parse(Header, _read_exact(stream, length))
+                    if header.profile != 'ros2':
+                        raise RecordingError(f'{path}: MCAP profile {header.profile!r}, not a ROS 2 recording '
+                                             f"(profile 'ros2')")
+                elif opcode in (OP_SCHEMA, OP_CHANNEL, OP_MESSAGE):
+                    payload = _read_exact(stream, length)
+                    records(memoryview(_RECORD_HEAD.pack(opcode, length) + payload), False)
+                    for batcher, _type in batchers.values():
+                        batcher.flush()
+                elif opcode == OP_METADATA:
+                    record = _parse(Metadata, _read_exact(stream, length))
+                    metadata[record.name] = dict(record.metadata)
+                elif opcode in (OP_DATA_END, OP_FOOTER):
+                    complete = True
+                    break
+                else:
+                    stream.seek(length, 1)
+                    if stream.tell() > path.stat().st_size:
+                        raise _Truncated()
+        except _Truncated:
+            pass
+        except struct.error as error:
+            raise RecordingError(f'{path}: malformed record ({error})') from error
+
+    if header is None:
+        raise RecordingError(f'{path}: no MCAP header record (the file is cut before it)')
+    topics_found = sorted({c.topic for c in channels.values()})
+    if not any(c.topic == topics.PLANT_STATE for c in channels.values()):
+        raise RecordingError(f'{path}: no {topics.PLANT_STATE} channel: not a DCT recording '
+                             f'(topics: {", ".join(topics_found) or "none"})')
+    stamps, data = state.columns.finish()
+    if not complete:
+        message = (f'{path}: truncated (no DataEnd record): read {chunks} complete chunk(s), '
+                   f'{len(stamps)} plant states' + (f', up to t = {stamps[-1] * 1e-9:.3f} s' if len(stamps) else ''))
+        recording_warnings.append(message)
+        warnings.warn(message, TruncatedRecordingWarning, stacklevel=2)
+    if len(stamps) == 0:
+        raise RecordingError(f'{path}: no {topics.PLANT_STATE} message' +
+                             ('' if complete else ' in a complete chunk (the file is truncated)'))
+
+    def on_state(batcher, names):
+        s, d = batcher.columns.finish()
+        out = {name: np.full(len(stamps), np.nan) for name in names}
+        if len(s):
+            index = np.searchsorted(stamps, s)
+            ok = (index < len(stamps)) & (stamps[np.minimum(index, len(stamps) - 1)] == s)
+            for j, name in enumerate(names):
+                out[name][index[ok]] = d[ok, j]
+        return out
+
+    status = {key: np.full(len(stamps), np.nan) for key in STATUS_KEYS_HELD}
+    shift_records = []
+    decoded = sorted((decode_diagnostic_array(d) for d in status_messages), key=lambda x: x[0])
+    for stamp, statuses in decoded:
+        for _level, name, _message, _hw, values in statuses:
+            if name == rows.TCU_STATUS_NAME:
+                k = np.searchsorted(stamps, stamp)
+                for key in STATUS_KEYS_HELD:
+                    try:
+                        status[key][k:] = float(values[key])
+                    except (KeyError, ValueError):
+                        pass
+            elif name == SHIFT_STATUS_NAME:
+                shift_records.append((stamp * 1e-9, values))
+
+    return Recording(
+        path=path, t_s=stamps * 1e-9, stamp_ns=stamps,
+        state={name: data[:, j] for j, name in enumerate(STATE_COLUMNS)},
+        command=on_state(command, COMMAND_COLUMNS), pedals=on_state(pedals, PEDAL_COLUMNS), status=status,
+        shift_records=shift_records, metadata=metadata,
+        message_counts={topics.PLANT_STATE: state.count, topics.TCU_COMMAND: command.count,
+                        topics.PEDALS: pedals.count, topics.TCU_STATUS: len(status_messages)},
+        warnings=recording_warnings, truncated=not complete, chunks=chunks)

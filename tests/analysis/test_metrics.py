@@ -1,0 +1,129 @@
+"""Each metric on synthetic signals with a known answer, and the shift detection on a synthetic shift."""
+
+import numpy as np
+import pytest
+
+from dct_scenarios.analysis import metrics
+from dct_scenarios.analysis.reader import COMMAND_COLUMNS, PEDAL_COLUMNS, STATE_COLUMNS, STATUS_KEYS_HELD, Recording
+
+FS = 100.0
+
+
+def _t(duration):
+    return np.arange(1, int(round(duration * FS)) + 1) / FS
+
+
+def test_jerk_of_an_acceleration_ramp_is_its_slope():
+    t = _t(10.0)
+    accel = np.clip(t - 3.0, 0.0, 3.0) * 2.0          # 2 m/s^3 from 3 s to 6 s, flat before and after
+    j = metrics.jerk(t, accel)
+    middle = (t > 4.0) & (t < 5.0)
+    assert np.allclose(j[middle], 2.0, rtol=1e-3)
+    # at the corners the jerk steps; the zero-phase Butterworth overshoots a step by about 3.4 %
+    assert np.max(np.abs(j)) == pytest.approx(2.0, rel=0.04)
+    assert np.all(np.abs(j[(t < 2.5) | (t > 6.5)]) < 0.05)
+
+
+@pytest.mark.parametrize('f_hz, iso', [(0.5, 0.853), (1.0, 1.011), (2.0, 0.890), (4.0, 0.512)])
+def test_wd_gain_is_the_iso_2631_table(f_hz, iso):
+    assert metrics.wd_gain(f_hz)[0] == pytest.approx(iso, rel=0.01)
+
+
+@pytest.mark.parametrize('f_hz, tolerance', [(1.0, 0.005), (4.0, 0.01), (8.0, 0.03)])
+def test_vdv_of_a_sine_is_the_closed_form(f_hz, tolerance):
+    # the bilinear transform at 100 Hz moves the weighting's frequency axis: ~0.5 % at 4 Hz, ~2 % at 8 Hz
+    amplitude, duration = 1.5, 30.0
+    t = _t(duration)
+    accel = amplitude * np.sin(2 * np.pi * f_hz * t)
+    weighted = metrics.wd_weighted(accel, FS)
+    begin, end = 10.0, 30.0                            # after the high-pass filter's transient
+    # a_w = A |Wd(f)| sin(...): (int a_w^4 dt)^(1/4) = A |Wd(f)| (3 T / 8)^(1/4)
+    expected = amplitude * metrics.wd_gain(f_hz)[0] * (3.0 * (end - begin) / 8.0) ** 0.25
+    assert metrics.vdv(t, weighted, begin, end) == pytest.approx(expected, rel=tolerance)
+
+
+def test_torque_hole_ratio_of_a_dip_of_known_depth():
+    t = _t(3.0)
+    torque = np.full_like(t, 200.0)
+    dip = (t >= 1.0) & (t <= 1.2)
+    torque[dip] = 200.0 - 150.0 * np.sin(np.pi * (t[dip] - 1.0) / 0.2)   # down to 50 N m at 1.1 s
+    assert metrics.torque_hole_ratio(t, torque, 1.0, 1.2) == pytest.approx(0.25, abs=1e-6)
+    assert metrics.torque_hole_ratio(t, np.full_like(t, 200.0), 1.0, 1.2) == pytest.approx(1.0)
+    assert metrics.torque_hole_ratio(t, np.zeros_like(t), 1.0, 1.2) is None
+
+
+def test_overshoot_ratio_of_a_known_overshoot():
+    t = _t(4.0)
+    torque = np.full_like(t, 200.0)
+    bump = (t > 1.0) & (t < 1.4)
+    torque[bump] += 100.0 * np.sin(np.pi * (t[bump] - 1.0) / 0.4)       # peak 300 N m at 1.2 s
+    assert metrics.overshoot_ratio(t, torque, 0.8, 1.0) == pytest.approx(1.5, abs=1e-6)
+    assert metrics.overshoot_ratio(t, np.full_like(t, 200.0), 0.8, 1.0) == pytest.approx(1.0)
+    assert metrics.overshoot_ratio(t, -torque, 0.8, 1.0) == pytest.approx(1.5, abs=1e-6)   # coasting
+
+
+def test_tie_up_interval():
+    t = _t(2.0)
+    drive = np.full_like(t, 100.0)
+    other = np.full_like(t, 30.0)
+    other[(t >= 0.505) & (t < 0.805)] = -40.0         # 0.51 .. 0.80: 30 steps fighting the drive
+    assert metrics.tie_up_time(t, drive, other, 0.0, 2.0) == pytest.approx(0.30, abs=1e-9)
+    assert metrics.tie_up_time(t, drive, other, 0.0, 0.6) == pytest.approx(0.10, abs=1e-9)
+    small = np.where(other < 0, -2.0, other)          # below the torque threshold: no tie-up
+    assert metrics.tie_up_time(t, drive, small, 0.0, 2.0) == 0.0
+
+
+def test_clutch_energy_is_torque_times_slip():
+    t = _t(3.0)
+    torque = np.where((t >= 1.0) & (t <= 2.0), 100.0, 0.0)
+    slip = np.full_like(t, -10.0)                     # the sign of the slip does not matter
+    assert metrics.clutch_energy(t, torque, slip, 1.0, 2.0) == pytest.approx(1000.0)
+
+
+def _synthetic_upshift():
+    """1st locked on clutch 1, the 1->2 upshift: clutch 2 filled from 1.00 s, clutch 1 released at
+    1.15 s (pressure 0), clutch 2 locked at 1.50 s."""
+    t = _t(3.0)
+    n = len(t)
+    state = {c: np.zeros(n) for c in STATE_COLUMNS}
+    state['odd_gear.position'][:] = 1
+    state['even_gear.position'][:] = 2
+    state['clutch1.position'][:] = np.where(t < 1.10, 2, np.where(t < 1.15, 1, 0))
+    state['clutch2.position'][:] = np.where(t < 1.00, 0, np.where(t < 1.495, 1, 2))
+    state['clutch1_pressure.effort'][:] = np.where(t < 1.145, 5e5, 0.0)
+    state['clutch2_pressure.effort'][:] = np.where(t < 0.995, 0.0, 4e5)
+    state['vehicle.velocity'][:] = 5.0 + t
+    state['vehicle.position'][:] = 5.0 * t + t ** 2 / 2
+    state['output_shaft.effort'][:] = 300.0
+    state['clutch1.effort'][:] = np.where(t < 1.15, 100.0, 0.0)
+    state['clutch2.effort'][:] = np.where(t >= 1.0, 80.0, 0.0)
+    state['clutch2.velocity'][:] = np.where((t >= 1.0) & (t < 1.5), 50.0, 0.0)
+    state['engine.velocity'][:] = 200.0
+    state['hollow_shaft.velocity'][:] = 200.0
+    state['solid_shaft.velocity'][:] = 150.0
+    pedals = {c: np.zeros(n) for c in PEDAL_COLUMNS}
+    pedals['throttle'][:] = 0.8
+    return Recording(path=None, t_s=t, state=state, command={c: np.zeros(n) for c in COMMAND_COLUMNS},
+                     pedals=pedals, status={k: np.full(n, np.nan) for k in STATUS_KEYS_HELD})
+
+
+def test_detection_and_phases_of_a_synthetic_upshift():
+    summary, shifts = metrics.analyze(_synthetic_upshift())
+    assert len(shifts) == 1 and summary['shift_count'] == 1 and summary['launch_count'] == 0
+    s = shifts[0]
+    assert (s['kind'], s['from_gear'], s['to_gear']) == ('upshift', 1, 2)
+    assert s['start_s'] == pytest.approx(1.00)
+    assert s['end_s'] == pytest.approx(1.50)
+    assert s['torque_phase_s'] == pytest.approx(0.15)
+    assert s['inertia_phase_s'] == pytest.approx(0.35)
+    assert s['duration_s'] == pytest.approx(0.50)
+    assert s['speed_at_start_mps'] == pytest.approx(6.0)
+    assert s['throttle_at_start'] == pytest.approx(0.8)
+    assert s['torque_hole_ratio'] == pytest.approx(1.0)
+    assert s['overshoot_ratio'] == pytest.approx(1.0)
+    assert s['engine_flare_radps'] == 0.0
+    assert s['tie_up_s'] == 0.0
+    assert s['clutch_energy_j']['clutch2'] == pytest.approx(80.0 * 50.0 * 0.5, rel=0.03)
+    assert s['time_to_lock_s'] is None
+    assert list(s) == list(metrics.SHIFT_FIELDS)
+    assert list(summary) == list(metrics.SUMMARY_FIELDS)

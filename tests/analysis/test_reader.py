@@ -1,0 +1,113 @@
+"""The streaming reader against rosbags on a real recording, and its errors on bad input."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from dct_msgs_py import rows, topics
+from dct_scenarios.analysis.reader import (
+    COMMAND_COLUMNS, STATE_COLUMNS, RecordingError, TruncatedRecordingWarning, read_recording)
+
+from scenarios.recordings import read_with_rosbags
+
+
+def _stamp(m):
+    return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+
+
+def test_reader_agrees_with_rosbags(upshift_recording):
+    rec = read_recording(upshift_recording)
+    assert not rec.truncated and rec.warnings == []
+    messages, _connections = read_with_rosbags(upshift_recording)
+    states = [m for _l, _r, m in messages[topics.PLANT_STATE]]
+    assert len(rec) == len(states) == 700
+    assert np.array_equal(rec.stamp_ns, [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in states])
+    assert np.allclose(rec.t_s, [_stamp(m) for m in states], rtol=0, atol=1e-12)
+    names = list(states[0].name)
+    slots = {'position': np.array([m.position for m in states]), 'velocity': np.array([m.velocity for m in states]),
+             'effort': np.array([m.effort for m in states])}
+    for column in STATE_COLUMNS:
+        row, slot = column.split('.')
+        assert np.array_equal(rec.state[column], slots[slot][:, names.index(row)]), column
+    pedals = [m for _l, _r, m in messages[topics.PEDALS]]
+    stamp_index = {round(_stamp(m) * 1e9): k for k, m in enumerate(states)}
+    for axis, name in enumerate(rows.PEDAL_AXES):
+        expected = np.full(len(states), np.nan)
+        for m in pedals:
+            expected[stamp_index[round(_stamp(m) * 1e9)]] = np.float32(m.axes[axis])
+        assert np.array_equal(rec.pedals[name], expected, equal_nan=True), name
+    commands = [m for _l, _r, m in messages[topics.TCU_COMMAND]]
+    for column in COMMAND_COLUMNS:
+        row, slot = column.split('.')
+        expected = np.full(len(states), np.nan)
+        for m in commands:
+            expected[stamp_index[round(_stamp(m) * 1e9)]] = getattr(m, slot)[list(m.name).index(row)]
+        assert np.array_equal(rec.command[column], expected, equal_nan=True), column
+    assert rec.message_counts[topics.TCU_STATUS] == len(messages[topics.TCU_STATUS])
+    assert rec.metadata['dct_run']['scenario'] == 'paper_upshift_12_optimal'
+    assert [r['from_gear'] for _t, r in rec.shift_records] == ['1']
+
+
+def test_truncated_file_is_read_up_to_its_last_complete_chunk(upshift_recording, tmp_path):
+    full = read_recording(upshift_recording)
+    data = upshift_recording.read_bytes()
+    cut = tmp_path / 'cut.mcap'
+    cut.write_bytes(data[:int(len(data) * 0.6)])
+    with pytest.warns(TruncatedRecordingWarning, match='truncated'):
+        rec = read_recording(cut)
+    assert rec.truncated and 'complete chunk' in rec.warnings[0]
+    assert 0 < len(rec) < len(full)
+    for column in STATE_COLUMNS:
+        assert np.array_equal(rec.state[column], full.state[column][:len(rec)])
+
+
+def test_file_cut_before_any_state(upshift_recording, tmp_path):
+    cut = tmp_path / 'head.mcap'
+    cut.write_bytes(upshift_recording.read_bytes()[:300])
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', TruncatedRecordingWarning)
+        with pytest.raises(RecordingError, match=r'/dct/plant/state|header'):
+            read_recording(cut)
+
+
+def test_not_an_mcap_file(tmp_path):
+    path = tmp_path / 'x.mcap'
+    path.write_bytes(b'hello, this is not a recording')
+    with pytest.raises(RecordingError, match='not an MCAP file'):
+        read_recording(path)
+
+
+def _write_mcap(path, profile, topic, schema_name, encoding):
+    from mcap.writer import Writer
+
+    with open(path, 'wb') as stream:
+        writer = Writer(stream)
+        writer.start(profile=profile, library='test')
+        schema = writer.register_schema(name=schema_name, encoding='jsonschema', data=b'{}')
+        channel = writer.register_channel(topic=topic, message_encoding=encoding, schema_id=schema)
+        for k in range(10):
+            writer.add_message(channel, log_time=k, publish_time=k, data=json.dumps({'k': k}).encode())
+        writer.finish()
+
+
+def test_foreign_non_ros_mcap(tmp_path):
+    path = tmp_path / 'foreign.mcap'
+    _write_mcap(path, '', '/pose', 'Pose', 'json')
+    with pytest.raises(RecordingError, match="profile ''.*not a ROS 2 recording"):
+        read_recording(path)
+
+
+def test_ros2_mcap_without_the_plant_state(tmp_path):
+    path = tmp_path / 'other.mcap'
+    _write_mcap(path, 'ros2', '/chatter', 'std_msgs/msg/String', 'cdr')
+    with pytest.raises(RecordingError, match=r'no /dct/plant/state channel.*/chatter'):
+        read_recording(path)
+
+
+def test_plant_state_of_the_wrong_type(tmp_path):
+    path = tmp_path / 'wrong.mcap'
+    _write_mcap(path, 'ros2', topics.PLANT_STATE, 'std_msgs/msg/String', 'cdr')
+    with pytest.raises(RecordingError, match='std_msgs/msg/String.*expected sensor_msgs/msg/JointState'):
+        read_recording(path)
