@@ -78,6 +78,7 @@ class RunSummary:
     tcu_mode: str | None = None
     messages: dict = field(default_factory=dict)
     interrupted: bool = False
+    trace: object = None            # a trace_tolerance.TraceTolerance when the scenario has a speed trace
 
     @property
     def steps_per_s(self) -> float:
@@ -95,6 +96,8 @@ class RunSummary:
         if self.output is not None:
             counts = ', '.join(f'{topic} {n}' for topic, n in self.messages.items())
             text.append(f'  recorded {sum(self.messages.values())} messages to {self.output}: {counts}')
+        if self.trace is not None:
+            text.append(f'  {self.trace.line()}')
         return text
 
 
@@ -273,7 +276,7 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
             distance_m=state.distance_m, max_speed_mps=max(driver.max_speed_mps, state.vehicle_speed_mps),
             final_speed_mps=state.vehicle_speed_mps, final_gear=drive_gear(state), tcu=_factory_name(factory),
             tcu_profile=tcu_wanted.get('profile'), tcu_mode=tcu_wanted.get('mode'), messages=messages,
-            interrupted=interrupted)
+            interrupted=interrupted, trace=driver.trace_tolerance)
         return summary
     except RecorderError as error:
         raise RunError(str(error)) from None

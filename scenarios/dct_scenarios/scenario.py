@@ -47,7 +47,10 @@ _INPUT_CHANNELS = {
     'paddle_up': (False, 'flag'),
     'paddle_down': (False, 'flag'),
 }
-_TOP_FIELDS = ('description', 'end_time_s', 'tcu_profile', 'tcu_mode', 'initial', 'inputs', 'grade', 'table')
+_TOP_FIELDS = ('description', 'end_time_s', 'tcu_profile', 'tcu_mode', 'initial', 'inputs', 'grade', 'table',
+               'drive_cycle', 'driver')
+_TRACE_FIELDS = ('table', 'column', 'unit')
+TRACE_UNITS = ('kmh', 'mps')
 _INITIAL_FIELDS = ('speed_kmh', 'speed_mps', 'selector', 'gear')
 _CHANNEL_FIELDS = ('interpolation', 'points', 'column', 'value')
 _GRADE_FIELDS = _CHANNEL_FIELDS + ('unit', 'over')
@@ -161,6 +164,10 @@ class Scenario:
     tcu_mode: str | None = None
     description: str = ''
     table: Path | None = None
+    speed_trace: Series | None = None       # speed (m/s) over time (ns), linear: the driver follows it
+    trace_points: tuple = ()                # ((time_s, ...), (speed_mps, ...)) of the trace
+    trace_file: Path | None = None
+    driver_parameters: object = None        # a driver.DriverParameters when there is a trace
     _end_ns: int = field(init=False, repr=False, default=0)
 
     def __post_init__(self):
@@ -339,14 +346,29 @@ class _Builder:
         if 'tcu_mode' in doc:
             mode = self._text(doc['tcu_mode'], 'tcu_mode', self._line(doc, 'tcu_mode'))
         table_path = None
+        trace = trace_points = trace_file = driver_parameters = None
+        if 'drive_cycle' in doc:
+            trace, trace_points, trace_file = self._speed_trace(doc['drive_cycle'], self._line(doc, 'drive_cycle'))
+            driver_parameters = self._driver(doc.get('driver'), self._line(doc, 'driver'))
+        elif 'driver' in doc:
+            raise _Located(self._line(doc, 'driver'), 'driver: driver parameters need a drive_cycle')
         if 'table' in doc:
             table_path = self._load_table(doc['table'], self._line(doc, 'table'))
         initial = self._initial(self._required(doc, 'initial', ''), self._line(doc, 'initial'))
-        inputs = self._mapping(self._required(doc, 'inputs', ''), 'inputs', self._line(doc, 'inputs'),
-                               tuple(_INPUT_CHANNELS))
+        if trace is not None and 'inputs' not in doc:
+            inputs = _Map()
+            inputs.line = inputs.owner_line = 1
+        else:
+            inputs = self._mapping(self._required(doc, 'inputs', ''), 'inputs', self._line(doc, 'inputs'),
+                                   tuple(_INPUT_CHANNELS))
         channels = {}
         for name, (required, kind) in _INPUT_CHANNELS.items():
-            if name in inputs:
+            if trace is not None and name in ('throttle', 'brake'):
+                if name in inputs:
+                    raise _Located(self._line(inputs, name), f'inputs.{name}: the driver gives the pedals when a '
+                                                             f'drive_cycle is set; remove it')
+                channels[name] = Series.constant(0.0)
+            elif name in inputs:
                 channels[name] = self._channel(inputs[name], f'inputs.{name}', self._line(inputs, name), kind)
             elif required:
                 raise _Located(inputs.owner_line, f'inputs.{name}: missing field')
@@ -364,7 +386,62 @@ class _Builder:
             paddle_up=channels.get('paddle_up') or Series.constant(0),
             paddle_down=channels.get('paddle_down') or Series.constant(0),
             grade_rad=grade, grade_over=over, tcu_profile=profile, tcu_mode=mode, description=description,
-            table=table_path)
+            table=table_path, speed_trace=trace, trace_points=trace_points or (), trace_file=trace_file,
+            driver_parameters=driver_parameters)
+
+    # -------------------------------------------------------------------------- speed trace
+    def _speed_trace(self, value, line):
+        spec = self._mapping(value, 'drive_cycle', line, _TRACE_FIELDS)
+        table_line = self._line(spec, 'table')
+        column = 'speed_kmh'
+        if 'column' in spec:
+            column = self._text(spec['column'], 'drive_cycle.column', self._line(spec, 'column'))
+        unit = 'mps' if column.endswith('_mps') else 'kmh'
+        if 'unit' in spec:
+            unit = self._text(spec['unit'], 'drive_cycle.unit', self._line(spec, 'unit'), TRACE_UNITS)
+        saved = self.table
+        path = self._load_table(self._required(spec, 'table', 'drive_cycle.'), table_line)
+        label, times, columns = self.table
+        self.table = saved
+        if column not in columns:
+            raise _Located(self._line(spec, 'column') if 'column' in spec else spec.owner_line,
+                           f'drive_cycle.column: {column!r} is not a column of {label} (columns: '
+                           f'{", ".join(columns)})')
+        scale = 1.0 / KMH_PER_MPS if unit == 'kmh' else 1.0
+        top = MAX_SPEED_MPS / scale
+        speeds = []
+        for row_line, cell in columns[column]:
+            number = _csv_number(cell, label, row_line, column)
+            if not 0.0 <= number <= top:
+                raise ScenarioError(f'{label}:{row_line}: column {column}: value {cell!r} is outside [0, {top:g}] '
+                                    f'{"km/h" if unit == "kmh" else "m/s"}')
+            speeds.append(number * scale)
+        seconds = [t for _line, t, _raw in times]
+        series = Series([round(t * NS_PER_S) for t in seconds], speeds, 'linear')
+        return series, (tuple(seconds), tuple(speeds)), path
+
+    def _driver(self, value, line):
+        from .driver import DriverParameters
+
+        if value is None:
+            return DriverParameters()
+        names = DriverParameters.names()
+        spec = self._mapping(value, 'driver', line, names)
+        given = {}
+        defaults = DriverParameters()
+        for key in spec:
+            where, key_line = f'driver.{key}', self._line(spec, key)
+            default = getattr(defaults, key)
+            if isinstance(default, tuple):
+                item = spec[key]
+                if not isinstance(item, _Seq) or len(item) != len(default):
+                    raise _Located(key_line, f'{where}: expected a list of {len(default)} numbers, got '
+                                             f'{_type_name(item)} {item!r}')
+                given[key] = tuple(float(self._number(x, f'{where}[{i}]', key_line, 0.0))
+                                   for i, x in enumerate(item))
+            else:
+                given[key] = float(self._number(spec[key], where, key_line, 0.0))
+        return DriverParameters(**given)
 
     def _initial(self, value, line) -> InitialState:
         initial = self._mapping(value, 'initial', line, _INITIAL_FIELDS)

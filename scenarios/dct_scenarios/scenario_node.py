@@ -79,6 +79,19 @@ class ScenarioNode(Node):
         self._end_ns = self.scenario.end_ns
         self._vehicle = JointStateFields([(rows.StateRow.VEHICLE, rows.POSITION),
                                           (rows.StateRow.VEHICLE, rows.VELOCITY)])
+        self.driver = self.meter = None
+        if self.scenario.speed_trace is not None:
+            from .driver import Driver
+            from .trace_tolerance import SpeedBand, TraceToleranceMeter
+
+            self.driver = Driver(self.scenario.speed_trace, self.scenario.driver_parameters)
+            self.meter = TraceToleranceMeter(SpeedBand(*self.scenario.trace_points))
+            R = rows.StateRow
+            self._vehicle = JointStateFields([
+                (R.VEHICLE, rows.POSITION), (R.VEHICLE, rows.VELOCITY),
+                (R.CLUTCH1, rows.POSITION), (R.CLUTCH2, rows.POSITION),
+                (R.CLUTCH1_PRESSURE, rows.EFFORT), (R.CLUTCH2_PRESSURE, rows.EFFORT),
+                (R.ODD_GEAR, rows.POSITION), (R.EVEN_GEAR, rows.POSITION)])
 
         from diagnostic_msgs.msg import DiagnosticArray
         from sensor_msgs.msg import JointState, Joy
@@ -102,11 +115,15 @@ class ScenarioNode(Node):
         ns = stamp_ns(data)
         if ns <= self.last_ns and not (ns == self.last_ns == self._first_ns):
             return                            # answered already (the first state may come twice)
-        distance, speed = self._vehicle(data)
+        if self.driver is None:
+            distance, speed = self._vehicle(data)
+            pedals = self.scenario.pedals_at(ns, distance)
+        else:
+            pedals = self._drive(ns, self._vehicle(data))
+            distance, speed = self.distance_m, self.speed_mps
         self.distance_m, self.speed_mps = distance, speed
         if speed > self.max_speed_mps:
             self.max_speed_mps = speed
-        pedals = self.scenario.pedals_at(ns, distance)
         self.pedals_pub.publish(conv.pedals_to_joy(pedals, ns, self._joy))
         self.answered += 1
         if self._first_ns is None:
@@ -118,6 +135,25 @@ class ScenarioNode(Node):
             self.get_logger().info(text)
             self._publish_status(ns, text)
             self.finished.set_result(text)
+
+    def _drive(self, ns, values):
+        """Pedals from the driver model following the scenario's speed trace (and the tolerance sample)."""
+        from .driver import drive_gear, is_shifting
+
+        distance, speed, c1, c2, p1, p2, odd, even = values
+        self.distance_m, self.speed_mps = distance, speed
+        pedals = self.scenario.pedals_at(ns, distance)
+        if ns <= self._end_ns and self.meter.due(ns):
+            self.meter.add(ns, speed, distance)
+        gear = drive_gear(c1, c2, odd, even) or int(odd) or 1
+        pedals.throttle, pedals.brake = self.driver.step(ns, speed, pedals.grade_rad, gear,
+                                                         is_shifting(c1, c2, p1, p2))
+        return pedals
+
+    @property
+    def trace_tolerance(self):
+        """The speed-trace tolerance figures so far (a TraceTolerance), or None without a trace."""
+        return self.meter.result() if self.meter is not None else None
 
     def _publish_status(self, ns, message):
         s = self.scenario
