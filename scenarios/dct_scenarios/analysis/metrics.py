@@ -43,7 +43,8 @@ Metrics (the *window* of an event is ``[start_s, end_s + SETTLE_S]``)
     standard's band-limiting high-pass (0.4 Hz, Q 1/√2) times the acceleration–velocity transition
     (f3 = f4 = 2 Hz, Q4 = 0.63), discretised by the bilinear transform and run causally from the start of
     the recording (``scipy.signal.lfilter``). The band-limiting low-pass at 100 Hz is above the 50 Hz Nyquist
-    frequency of the 100 Hz control step and is left out (its gain is > 0.998 below 25 Hz).
+    frequency of the 100 Hz control step and is left out (its gain is > 0.998 below 25 Hz). The
+    discrete weighting is within 0.5 % of the analog gain up to 4 Hz, 2 % low at 8 Hz, 9 % at 16 Hz.
 
     ``torque_hole_ratio``: the minimum output shaft torque in the torque phase (start to release) over the
     output torque just before the shift (mean over ``BEFORE_S`` before the start): 1 = no dip, 0 = the
@@ -299,15 +300,21 @@ def analyze(rec):
     shifts = []
     for e in detect_events(rec):
         start_s, end_s = float(t[e['start']]), float(t[e['lock']])
-        win = _mask(t, start_s, end_s + SETTLE_S)
+        # every metric looks at most BEFORE_S before the start and SETTLE_S + SETTLED_S after the lock-up:
+        # work on that slice of the arrays only
+        lo = max(0, int(np.searchsorted(t, start_s - BEFORE_S - 0.05)) - 1)
+        hi = int(np.searchsorted(t, end_s + SETTLE_S + SETTLED_S + 0.05)) + 1
+        w = slice(lo, hi)
+        tw = t[w]
+        win = _mask(tw, start_s, end_s + SETTLE_S)
         launch = e['kind'] == 'launch'
         onset_s = float(t[e['onset']])
         release_s = None if launch else float(t[e['release']])
         inertia_from = max(onset_s, start_s) if launch else release_s
         flare = None
         if not launch:
-            m = _mask(t, start_s, end_s)
-            flare = max(0.0, float(np.max(engine[m] - shafts[m])))
+            m = _mask(tw, start_s, end_s)
+            flare = max(0.0, float(np.max(engine[w][m] - shafts[w][m])))
         shifts.append({
             'kind': e['kind'], 'from_gear': e['from_gear'], 'to_gear': e['to_gear'],
             'start_s': start_s, 'end_s': end_s, 'duration_s': end_s - start_s,
@@ -315,14 +322,14 @@ def analyze(rec):
             'inertia_phase_s': end_s - inertia_from,
             'speed_at_start_mps': float(speed[e['start']]),
             'throttle_at_start': float(throttle[e['start']]),
-            'peak_jerk_mps3': float(np.max(np.abs(j[win]))) if win.any() else 0.0,
-            'vdv_mps175': vdv(t, aw, start_s, end_s + SETTLE_S),
-            'torque_hole_ratio': None if launch else _clean(torque_hole_ratio(t, torque, start_s, release_s)),
-            'overshoot_ratio': _clean(overshoot_ratio(t, torque, inertia_from, end_s)),
+            'peak_jerk_mps3': float(np.max(np.abs(j[w][win]))) if win.any() else 0.0,
+            'vdv_mps175': vdv(tw, aw[w], start_s, end_s + SETTLE_S),
+            'torque_hole_ratio': None if launch else _clean(torque_hole_ratio(tw, torque[w], start_s, release_s)),
+            'overshoot_ratio': _clean(overshoot_ratio(tw, torque[w], inertia_from, end_s)),
             'engine_flare_radps': flare,
-            'tie_up_s': tie_up_time(t, T1, T2, start_s, end_s),
-            'clutch_energy_j': {'clutch1': clutch_energy(t, T1, s1, start_s, end_s),
-                                'clutch2': clutch_energy(t, T2, s2, start_s, end_s)},
+            'tie_up_s': tie_up_time(tw, T1[w], T2[w], start_s, end_s),
+            'clutch_energy_j': {'clutch1': clutch_energy(tw, T1[w], s1[w], start_s, end_s),
+                                'clutch2': clutch_energy(tw, T2[w], s2[w], start_s, end_s)},
             'time_to_lock_s': end_s - start_s if launch else None,
         })
     return summarize(rec, shifts), shifts
