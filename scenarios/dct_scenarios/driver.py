@@ -58,6 +58,7 @@ class DriverParameters:
     ki_n_per_m: float = 600.0
     integral_limit_n: float = 4000.0
     deadband_n: float = 50.0
+    gear_blend_s: float = 1.5                   # the pedal map moves to a new gear over this time
     stop_speed_mps: float = 0.5                 # below this with the trace at rest: hold the brake
     hold_brake: float = 0.3
 
@@ -81,6 +82,8 @@ class Driver:
         self.last_ns = None
         self.holding = False
         self.force_n = 0.0
+        self.map_gear = None          # the gear the pedal map uses (held through a shift)
+        self.blend_n = 0.0            # force offset keeping the pedal continuous at a gear change, decaying
 
     def reference(self, t_ns: int) -> tuple:
         """(v_ref m/s, a_ref m/s^2): the trace ``preview_s`` ahead and its slope there."""
@@ -89,6 +92,23 @@ class Driver:
         lo, hi = ahead - self._half_window_ns, ahead + self._half_window_ns
         a_ref = (self.trace.at(hi) - self.trace.at(max(lo, 0))) * NS_PER_S / (hi - max(lo, 0))
         return v_ref, a_ref
+
+    def _change_map_gear(self, gear: int, force: float, speed_mps: float) -> None:
+        """Bumpless change of the pedal map's gear: an offset keeps the pedal where it was, then decays
+        over ``gear_blend_s``.
+
+        Without this the pedal would jump when the gear carrying the drive changes (half the throttle
+        after a 6->5 kickdown), which can take away the very throttle the TCU downshifted for.
+        """
+        old, self.map_gear = self.map_gear, max(gear, 1)
+        force += self.blend_n
+        if old is None or force <= self.p.deadband_n:
+            self.blend_n = 0.0
+            return
+        full, drag = self._drive_force_max(old, speed_mps)
+        fraction = min(1.0, (force + drag) / (full + drag))
+        full, drag = self._drive_force_max(self.map_gear, speed_mps)
+        self.blend_n = fraction * (full + drag) - drag - (force - self.blend_n)
 
     def _throttle(self, fraction: float) -> float:
         """The throttle giving load ``fraction`` (inverse of the progression, linear between knots)."""
@@ -122,7 +142,12 @@ class Driver:
         if v_ref <= 0.0 and speed_mps <= 0.0:
             road = 0.0
         feed_forward = self._m_eff * a_ref + road + p.drag_coefficient_n_per_mps2 * v_ref * v_ref
-        full, drag = self._drive_force_max(gear, speed_mps)
+        if self.blend_n and dt > 0.0:
+            self.blend_n *= math.exp(-dt / p.gear_blend_s)
+        if self.map_gear is None or (gear != self.map_gear and gear > 0 and not shifting):
+            self._change_map_gear(gear, feed_forward + p.kp_n_per_mps * error + p.ki_n_per_m * self.integral,
+                                  speed_mps)
+        full, drag = self._drive_force_max(self.map_gear, speed_mps)
         force = feed_forward + p.kp_n_per_mps * error + p.ki_n_per_m * self.integral
         # anti-windup: no integration into a saturated pedal, none during a shift, clamp
         saturated_up = force >= full and error > 0.0
@@ -134,6 +159,7 @@ class Driver:
             force = feed_forward + p.kp_n_per_mps * error + p.ki_n_per_m * self.integral
         self.force_n = force
         if force > p.deadband_n:
+            force = max(force + self.blend_n, p.deadband_n)
             fraction = min(1.0, (force + drag) / (full + drag))
             return self._throttle(fraction), 0.0
         if force < -p.deadband_n:
