@@ -12,8 +12,9 @@ objects. :func:`read_recording` walks the file once, record by record (one chunk
   ``(n, message length)`` uint8 array, every message is checked to have the same names/counts bytes, and
   the wanted float64 columns are sliced out with numpy (a message whose layout differs is decoded on its
   own, so a change of layout is still read correctly);
-* the decoded columns go into preallocated arrays that grow by doubling and are trimmed in place at the
-  end: memory is the arrays themselves plus one chunk.
+* the decoded columns go into arrays preallocated from the summary's message counts (when the file has a
+  summary) that otherwise grow by doubling and are trimmed in place at the end: memory is the arrays
+  themselves plus one chunk.
 
 ``/dct/tcu/status`` (a ``diagnostic_msgs/DiagnosticArray``, low rate) is decoded message by message.
 
@@ -378,6 +379,22 @@ def _decompress(compression, data, size):
     raise RecordingError(f'chunk compression {compression!r} is not supported (zstd, lz4 or none)')
 
 
+def _summary_counts(path):
+    """{topic: message count} from the summary's Statistics record; {} when there is none (a truncated
+    file) or it cannot be read."""
+    try:
+        from mcap.reader import SeekingReader
+
+        with open(path, 'rb') as stream:
+            summary = SeekingReader(stream).get_summary()
+        if summary is None or summary.statistics is None:
+            return {}
+        return {summary.channels[cid].topic: n for cid, n in summary.statistics.channel_message_counts.items()
+                if cid in summary.channels}
+    except Exception:                                   # noqa: BLE001 -- only an optimisation
+        return {}
+
+
 def read_recording(path) -> Recording:
     """Read a recording into a :class:`Recording` (see the module docstring for what is checked)."""
     from mcap.records import Channel, Header, Metadata, Schema
@@ -394,6 +411,10 @@ def read_recording(path) -> Recording:
     pedals = _Batcher(topics.PEDALS, lambda d: _JoyLayout(d, topics.PEDALS), len(PEDAL_COLUMNS))
     batchers = {topics.PLANT_STATE: (state, JOINT_STATE), topics.TCU_COMMAND: (command, JOINT_STATE),
                 topics.PEDALS: (pedals, JOY)}
+    for topic, count in _summary_counts(path).items():   # preallocate when the file says how many
+        if topic in batchers and count > 0:
+            batcher = batchers[topic][0]
+            batcher.columns = _Columns(batcher.columns.data.shape[1], capacity=count)
     header = None
     chunks = 0
     complete = False
@@ -409,7 +430,8 @@ def read_recording(path) -> Recording:
                                      f'expected {expected} in cdr')
             handlers[channel.id] = batcher.pending.append
         elif channel.topic == topics.TCU_STATUS and type_name == DIAGNOSTIC_ARRAY:
-            handlers[channel.id] = status_messages.append
+            # a copy: a view would keep the whole decompressed chunk alive
+            handlers[channel.id] = lambda data: status_messages.append(bytes(data))
 
     def records(data, inside_chunk):
         nonlocal complete
