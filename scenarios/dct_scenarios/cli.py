@@ -12,7 +12,8 @@ They are set with ``os.environ.setdefault`` when this module is imported, before
 anything imports rclpy; a value already exported by the caller is kept.
 
 The work itself lives in :mod:`dct_scenarios.plant_drive` (``demo``, ``bench``),
-:mod:`dct_scenarios.scenario` (``list``) and :mod:`dct_scenarios.runner` (``run``),
+:mod:`dct_scenarios.scenario` (``list``), :mod:`dct_scenarios.runner` (``run``) and
+:mod:`dct_scenarios.analysis` (``analyze``, ``export``: plain Python, no rclpy),
 imported lazily inside the subcommand handlers so that this module imports without
 them (and without rclpy).
 

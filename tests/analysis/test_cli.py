@@ -54,3 +54,27 @@ def test_bad_file_exit_code(tmp_path, capsys):
     assert cli.main(['analyze', str(path)]) == 1
     assert 'not an MCAP file' in capsys.readouterr().err
     assert cli.main(['analyze', str(tmp_path / 'missing.mcap')]) == 2
+
+
+def test_analyze_truncated_file_warns(upshift_recording, tmp_path, capsys):
+    cut = tmp_path / 'cut.mcap'
+    data = upshift_recording.read_bytes()
+    cut.write_bytes(data[:int(len(data) * 0.6)])
+    assert cli.main(['analyze', str(cut), '--json']) == 0
+    captured = capsys.readouterr()
+    assert 'warning' in captured.err and 'truncated' in captured.err
+    report = json.loads(captured.out)
+    assert 0 < report['summary']['sim_time_s'] < 7.0
+
+
+def test_analyze_foreign_mcap_exit_code(tmp_path, capsys):
+    from mcap.writer import Writer
+
+    path = tmp_path / 'foreign.mcap'
+    with open(path, 'wb') as stream:
+        writer = Writer(stream)
+        writer.start(profile='', library='test')
+        writer.finish()
+    assert cli.main(['export', str(path), '--csv', str(tmp_path / 'x.csv')]) == 1
+    assert 'not a ROS 2 recording' in capsys.readouterr().err
+    assert not (tmp_path / 'x.csv').exists()
