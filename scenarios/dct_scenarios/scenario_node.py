@@ -8,6 +8,11 @@ time, the road grade on ``axes[2]`` (rad) at that time or at the distance travel
 The state is subscribed raw: the node reads the stamp, and the vehicle's distance and speed, straight
 from the bytes (:mod:`dct_scenarios.raw_cdr`) instead of deserializing 40 rows every step.
 
+With a ``drive_cycle`` (a speed trace) the throttle and brake come from the driver model
+(:mod:`dct_scenarios.driver`) instead: the node then also reads the clutch states and pressures and the
+engaged gears from the bytes, feeds the driver the speed, grade, gear and shift flag, and samples the
+speed-trace tolerance (:mod:`dct_scenarios.trace_tolerance`, :attr:`ScenarioNode.trace_tolerance`).
+
 Each state stamp is answered once (a re-sent first state is answered again, as the plant asks). When a
 state at or after the scenario's end time has been answered the node is done: :attr:`finished` is set,
 ``dct_scenario`` goes to ``/diagnostics`` ("end time reached") and ``main()`` returns 0. It keeps
