@@ -24,7 +24,9 @@ Phases (shifts)
     the off-going clutch unlocked, that rise. ``torque_phase_s``: from the start
     to the first step at or after it where the off-going clutch's applied pressure is 0 (the release;
     capped at the lock-up). ``inertia_phase_s``: release to lock-up. ``end_s``: lock-up (the paper's end
-    of shift). ``duration_s = end_s - start_s``.
+    of shift). ``duration_s = end_s - start_s``. This split is that of a power-on upshift; on a power-on
+    (tip-in) downshift the off-going clutch slips under pressure until lock-up, so the whole time is
+    ``torque_phase_s`` and ``inertia_phase_s`` is 0 (a split from the shaft speeds is not done yet).
 
 Launch
     ``start_s``: the first step of the gap (driving gear 0) where the throttle pedal exceeds
