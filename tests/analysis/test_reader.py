@@ -142,3 +142,16 @@ def test_other_chunk_compressions(upshift_recording, tmp_path, compression):
         assert np.array_equal(original.state[column], copied.state[column])
     for name in original.pedals:
         assert np.array_equal(original.pedals[name], copied.pedals[name], equal_nan=True)
+
+
+def test_tcu_status_keys_are_held_from_each_status(upshift_recording):
+    rec = read_recording(upshift_recording)
+    messages, _connections = read_with_rosbags(upshift_recording)
+    expected = np.full(len(rec), np.nan)
+    for _l, _r, array in messages[topics.TCU_STATUS]:
+        k = int(np.searchsorted(rec.stamp_ns, array.header.stamp.sec * 10**9 + array.header.stamp.nanosec))
+        for status in array.status:
+            if status.name == rows.TCU_STATUS_NAME:
+                expected[k:] = float({v.key: v.value for v in status.values}['target_gear'])
+    assert np.array_equal(rec.status['target_gear'], expected, equal_nan=True)
+    assert {1.0, 2.0} <= set(rec.status['target_gear'][~np.isnan(rec.status['target_gear'])])

@@ -379,6 +379,27 @@ def _decompress(compression, data, size):
     raise RecordingError(f'chunk compression {compression!r} is not supported (zstd, lz4 or none)')
 
 
+def _hold(n, indices, values):
+    """Length-n array holding values[i] from step indices[i] on (zero-order hold; NaN before the first; of
+    several values for one step the last)."""
+    out = np.full(n, np.nan)
+    if not indices:
+        return out
+    indices, values = np.asarray(indices), np.asarray(values, dtype=float)
+    keep = indices < n
+    indices, values = indices[keep], values[keep]
+    if len(indices) == 0:
+        return out
+    last = np.r_[indices[1:] != indices[:-1], True]          # the last value of each step
+    indices, values = indices[last], values[last]
+    which = np.full(n, -1)
+    which[indices] = np.arange(len(indices))
+    which = np.maximum.accumulate(which)
+    set_ = which >= 0
+    out[set_] = values[which[set_]]
+    return out
+
+
 def _summary_counts(path):
     """{topic: message count} from the summary's Statistics record; {} when there is none (a truncated
     file) or it cannot be read."""
@@ -538,20 +559,23 @@ def read_recording(path) -> Recording:
                 out[name][index[ok]] = d[ok, j]
         return out
 
-    status = {key: np.full(len(stamps), np.nan) for key in STATUS_KEYS_HELD}
+    held = {key: ([], []) for key in STATUS_KEYS_HELD}     # key -> (step indices, values) in time order
     shift_records = []
     decoded = sorted((decode_diagnostic_array(d) for d in status_messages), key=lambda x: x[0])
     for stamp, statuses in decoded:
         for _level, name, _message, _hw, values in statuses:
             if name == rows.TCU_STATUS_NAME:
-                k = np.searchsorted(stamps, stamp)
+                k = int(np.searchsorted(stamps, stamp))
                 for key in STATUS_KEYS_HELD:
                     try:
-                        status[key][k:] = float(values[key])
+                        value = float(values[key])
                     except (KeyError, ValueError):
-                        pass
+                        continue
+                    held[key][0].append(k)
+                    held[key][1].append(value)
             elif name == SHIFT_STATUS_NAME:
                 shift_records.append((stamp * 1e-9, values))
+    status = {key: _hold(len(stamps), *held[key]) for key in STATUS_KEYS_HELD}
 
     return Recording(
         path=path, t_s=stamps * 1e-9, stamp_ns=stamps,
