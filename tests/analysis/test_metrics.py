@@ -80,10 +80,10 @@ def test_clutch_energy_is_torque_times_slip():
     assert metrics.clutch_energy(t, torque, slip, 1.0, 2.0) == pytest.approx(1000.0)
 
 
-def _synthetic_upshift():
+def _synthetic_upshift(duration=3.0):
     """1st locked on clutch 1, the 1->2 upshift: clutch 2 filled from 1.00 s, clutch 1 released at
     1.15 s (pressure 0), clutch 2 locked at 1.50 s."""
-    t = _t(3.0)
+    t = _t(duration)
     n = len(t)
     state = {c: np.zeros(n) for c in STATE_COLUMNS}
     state['odd_gear.position'][:] = 1
@@ -127,3 +127,29 @@ def test_detection_and_phases_of_a_synthetic_upshift():
     assert s['time_to_lock_s'] is None
     assert list(s) == list(metrics.SHIFT_FIELDS)
     assert list(summary) == list(metrics.SUMMARY_FIELDS)
+
+
+def test_detection_of_a_synthetic_launch_and_downshift():
+    """At rest in 1st meshed: throttle from 0.50 s, clutch 1 filled from 0.60 s and locked at 2.00 s; then
+    a 2nd gear drive from 3.00 s (clutch 2 locked) down to 1st: clutch 1 filled again from 4.00 s, clutch 2
+    pressure 0 from 4.20 s, clutch 1 locked at 4.50 s."""
+    rec = _synthetic_upshift(6.0)
+    t, st = rec.t_s, rec.state
+    st['clutch1.position'][:] = np.where(t < 0.6, 0, np.where(t < 1.995, 1, np.where(t < 3.0, 2, np.where(t < 4.495, 0, 2))))
+    st['clutch2.position'][:] = np.where((t >= 2.995) & (t < 4.2), 2, 0)
+    st['clutch1_pressure.effort'][:] = np.where((t >= 0.595) & (t < 2.995) | (t >= 3.995), 3e5, 0.0)
+    st['clutch2_pressure.effort'][:] = np.where((t >= 2.995) & (t < 4.195), 3e5, 0.0)
+    st['vehicle.velocity'][:] = np.where(t < 0.6, 0.0, 3.0)
+    rec.pedals['throttle'][:] = np.where(t < 0.495, 0.0, 0.5)
+    summary, shifts = metrics.analyze(rec)
+    assert [(s['kind'], s['from_gear'], s['to_gear']) for s in shifts] == [('launch', 0, 1), ('upshift', 1, 2),
+                                                                           ('downshift', 2, 1)]
+    launch, _up, down = shifts
+    assert launch['start_s'] == pytest.approx(0.50) and launch['end_s'] == pytest.approx(2.00)
+    assert launch['time_to_lock_s'] == pytest.approx(1.50)
+    assert launch['inertia_phase_s'] == pytest.approx(1.40)
+    assert launch['torque_phase_s'] is None and launch['torque_hole_ratio'] is None
+    assert launch['speed_at_start_mps'] == 0.0 and launch['throttle_at_start'] == pytest.approx(0.5)
+    assert down['start_s'] == pytest.approx(4.00) and down['end_s'] == pytest.approx(4.50)
+    assert down['torque_phase_s'] == pytest.approx(0.20) and down['inertia_phase_s'] == pytest.approx(0.30)
+    assert (summary['launch_count'], summary['shift_count']) == (1, 2)
