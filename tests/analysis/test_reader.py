@@ -155,3 +155,22 @@ def test_tcu_status_keys_are_held_from_each_status(upshift_recording):
                 expected[k:] = float({v.key: v.value for v in status.values}['target_gear'])
     assert np.array_equal(rec.status['target_gear'], expected, equal_nan=True)
     assert {1.0, 2.0} <= set(rec.status['target_gear'][~np.isnan(rec.status['target_gear'])])
+
+
+def test_plant_state_without_the_contract_rows(tmp_path):
+    from mcap.writer import Writer
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    message = JointState(name=['time', 'engine'], position=[0.01, 0.0], velocity=[0.0, 80.0], effort=[0.0, 50.0])
+    message.header.stamp.nanosec = 10_000_000
+    path = tmp_path / 'few_rows.mcap'
+    with open(path, 'wb') as stream:
+        writer = Writer(stream)
+        writer.start(profile='ros2', library='test')
+        schema = writer.register_schema('sensor_msgs/msg/JointState', 'ros2msg', b'')
+        channel = writer.register_channel(topics.PLANT_STATE, 'cdr', schema)
+        writer.add_message(channel, 1, serialize_message(message), 1)
+        writer.finish()
+    with pytest.raises(RecordingError, match=r'lacks the rows .*clutch1.*vehicle'):
+        read_recording(path)
