@@ -174,3 +174,35 @@ def test_plant_state_without_the_contract_rows(tmp_path):
         writer.finish()
     with pytest.raises(RecordingError, match=r'lacks the rows .*clutch1.*vehicle'):
         read_recording(path)
+
+
+def test_a_change_of_layout_inside_a_chunk(upshift_recording, tmp_path):
+    """From the 300th state on, the rows come in reverse order under a frame id: still read by name."""
+    from mcap.reader import make_reader
+    from mcap.writer import Writer
+    from rclpy.serialization import deserialize_message, serialize_message
+    from sensor_msgs.msg import JointState
+
+    path = tmp_path / 'relayout.mcap'
+    with open(upshift_recording, 'rb') as source, open(path, 'wb') as target:
+        writer = Writer(target, chunk_size=10 * 1024 * 1024)
+        writer.start(profile='ros2', library='test')
+        schema = writer.register_schema('sensor_msgs/msg/JointState', 'ros2msg', b'')
+        channel = writer.register_channel(topics.PLANT_STATE, 'cdr', schema)
+        k = 0
+        for _schema, ch, message in make_reader(source).iter_messages(topics=[topics.PLANT_STATE]):
+            data = message.data
+            if k >= 300:
+                m = deserialize_message(data, JointState)
+                m.header.frame_id = 'vehicle'
+                m.name, m.position, m.velocity, m.effort = (list(reversed(list(x))) for x in
+                                                            (m.name, m.position, m.velocity, m.effort))
+                data = serialize_message(m)
+            writer.add_message(channel, message.log_time, data, message.publish_time)
+            k += 1
+        writer.finish()
+    original, relayout = read_recording(upshift_recording), read_recording(path)
+    assert relayout.chunks == 1
+    assert np.array_equal(original.stamp_ns, relayout.stamp_ns)
+    for column in STATE_COLUMNS:
+        assert np.array_equal(original.state[column], relayout.state[column]), column

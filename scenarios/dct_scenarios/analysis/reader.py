@@ -269,7 +269,7 @@ def _significant(padding, end):
 
 
 def _same_layout(layout, data):
-    if len(data) != layout.length:
+    if len(data) != layout.length or data[1] != (1 if layout.order == '<' else 0):
         return False
     got = np.frombuffer(data, dtype=np.uint8, count=layout.check_end - 12, offset=12)
     return bool((got[layout.mask] == np.frombuffer(layout.key, dtype=np.uint8)[layout.mask]).all())
@@ -306,15 +306,15 @@ class _Batcher:
             arr = np.frombuffer(b''.join(same), dtype=np.uint8).reshape(len(same), layout.length)
             key = np.frombuffer(layout.key, dtype=np.uint8)
             ok = (arr[:, 12:layout.check_end] == key)[:, layout.mask].all(axis=1)
+            ok &= arr[:, 1] == (1 if layout.order == '<' else 0)          # same byte order
             if ok.all():
-                self.columns.append(_stamps(arr, layout.order if hasattr(layout, 'order') else '<'),
-                                    layout.decode(arr))
+                self.columns.append(_stamps(arr, layout.order), layout.decode(arr))
                 return
         for data in pending:                            # a change of layout: one by one
             if not _same_layout(layout, data):
                 layout = self.layout = self.make_layout(data)
             arr = np.frombuffer(data, dtype=np.uint8).reshape(1, len(data))
-            self.columns.append(_stamps(arr, getattr(layout, 'order', '<')), layout.decode(arr))
+            self.columns.append(_stamps(arr, layout.order), layout.decode(arr))
 
 
 # ------------------------------------------------------------------------- DiagnosticArray
@@ -530,8 +530,8 @@ def read_recording(path) -> Recording:
                         raise _Truncated()
         except _Truncated:
             pass
-        except struct.error as error:
-            raise RecordingError(f'{path}: malformed record ({error})') from error
+        except (struct.error, IndexError, UnicodeDecodeError) as error:
+            raise RecordingError(f'{path}: malformed record or message ({error})') from error
 
     if header is None:
         raise RecordingError(f'{path}: no MCAP header record (the file is cut before it)')
