@@ -56,7 +56,7 @@ def main(argv=None):
     analysed = time.perf_counter()
     size = sum(a.nbytes for a in recording.state.values()) if recording.state else 0
     print(f'{path}: {summary["sim_time_s"]:.0f} s simulated, {len(recording)} plant states, '
-          f'{sum(recording.message_counts.values())} messages read, {len(shifts)} events')
+          f'{sum(recording.message_counts.values())} messages decoded (state, command, pedals, TCU status), {len(shifts)} events')
     print(f'  import {imported - begin:.2f} s, read {read - imported:.2f} s, metrics {analysed - read:.2f} s, '
           f'total {analysed - begin:.2f} s (state arrays {size / 1e6:.0f} MB)')
     return 0
