@@ -197,7 +197,7 @@ def test_the_same_nodes_as_separate_processes_record_the_same_bytes(tcu, short_d
                                                stderr=subprocess.STDOUT, text=True)
         assert processes['plant'].wait(timeout=60) == 0, processes['plant'].stdout.read()
         assert processes['scenario'].wait(timeout=30) == 0, processes['scenario'].stdout.read()
-        time.sleep(0.5)                                     # the last answers reach the recorder
+        time.sleep(2.0)              # the last answers reach the recorder, with margin on a loaded machine
         for name in ('tcu', 'recorder'):
             assert harness.stop_process(processes[name], timeout=20) == 0, processes[name].stdout.read()
     finally:
