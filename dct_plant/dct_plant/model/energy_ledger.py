@@ -14,7 +14,6 @@ engine's positive work.
 
 from __future__ import annotations
 
-import copy
 from dataclasses import asdict, dataclass
 
 
@@ -52,7 +51,8 @@ class EnergyLedger:
 
     def snapshot(self, stored_j: float) -> 'EnergyLedger':
         """A copy with the present stored energy, which later steps leave alone."""
-        taken = copy.copy(self)
+        taken = EnergyLedger.__new__(EnergyLedger)   # a plain field copy: this runs every control step
+        taken.__dict__.update(self.__dict__)
         taken.stored_j = stored_j
         return taken
 
