@@ -29,6 +29,15 @@ def declare_parameters(node, table) -> None:
         node.declare_parameter(name, default, descriptor(**options))
 
 
+def configure_or_destroy(node, configure) -> None:
+    """Run a node's ``configure()``; a node that cannot start is destroyed before the error goes on."""
+    try:
+        configure()
+    except BaseException:
+        node.destroy_node()
+        raise
+
+
 def make_executor(context):
     """The events executor (rclpy.experimental), or the single-threaded one where it is missing."""
     try:

@@ -54,7 +54,7 @@ from rclpy.task import Future
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals, TcuCommand
-from dct_msgs_py.node_support import declare_parameters, run_main
+from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, run_main
 
 from .model.parameters import ParameterError, load_parameters
 from .model.plant import DctPlant, InitialConditions, InputError
@@ -134,11 +134,7 @@ class PlantNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        try:
-            self._configure()
-        except BaseException:
-            self.destroy_node()
-            raise
+        configure_or_destroy(self, self._configure)
 
     # ------------------------------------------------------------------------------ set-up
     def _configure(self):

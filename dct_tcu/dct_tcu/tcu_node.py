@@ -50,7 +50,7 @@ from rclpy.node import Node
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals
-from dct_msgs_py.node_support import descriptor, run_main
+from dct_msgs_py.node_support import configure_or_destroy, descriptor, run_main
 
 from .logic import CalibrationError, Fault, Tcu, TcuOutput, load_calibration
 from .logic.calibration import MODES
@@ -142,11 +142,7 @@ class TcuNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        try:
-            self._configure()
-        except BaseException:
-            self.destroy_node()
-            raise
+        configure_or_destroy(self, self._configure)
 
     # ------------------------------------------------------------------------------ set-up
     def _configure(self):

@@ -27,7 +27,7 @@ from rclpy.node import Node
 
 from dct_msgs_py import qos, topics
 
-from dct_msgs_py.node_support import declare_parameters, run_main
+from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, run_main
 from .recorder import COMPRESSIONS, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD_S, McapRecorder, RecorderError
 from .recorder import offered_qos_profiles_yaml
 
@@ -87,11 +87,7 @@ class RecorderNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         self.recorder = None
-        try:
-            self._configure()
-        except BaseException:
-            self.destroy_node()
-            raise
+        configure_or_destroy(self, self._configure)
 
     def _configure(self):
         declare_parameters(self, PARAMETERS)

@@ -30,7 +30,7 @@ from rclpy.task import Future
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 
-from dct_msgs_py.node_support import declare_parameters, run_main
+from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, run_main
 from .raw_cdr import JointStateFields, stamp_ns
 from .scenario import ScenarioError, load_scenario
 
@@ -58,11 +58,7 @@ class ScenarioNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        try:
-            self._configure()
-        except BaseException:
-            self.destroy_node()
-            raise
+        configure_or_destroy(self, self._configure)
 
     def _configure(self):
         declare_parameters(self, PARAMETERS)
