@@ -164,14 +164,17 @@ def drive_gear(state) -> int:
 # ------------------------------------------------------------------------------ the run
 def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None = None, mode: str | None = None,
                  context=None, progress=None, compression: str = 'zstd', plant_overrides=None,
-                 stall_timeout_s: float = STALL_TIMEOUT_S, log_level: str | None = None) -> RunSummary:
+                 tcu_parameters=None, stall_timeout_s: float = STALL_TIMEOUT_S,
+                 log_level: str | None = None) -> RunSummary:
     """Run ``scenario`` (a name, a path or a :class:`Scenario`) closed loop to its end time.
 
     ``output``: the MCAP file (``None``: no recorder). ``tcu_factory``: see the module docstring.
     ``profile`` / ``mode`` override the scenario's ``tcu_profile`` / ``tcu_mode``. ``context``: an
     initialised rclpy context to use (left running), else one is made and shut down here.
     ``progress(sim_s, end_s, wall_s)`` is called about every 0.5 s of wall time. ``plant_overrides``:
-    extra plant node parameters (name -> value). ``log_level`` (e.g. ``'warn'``): the nodes' ROS log
+    extra plant node parameters (name -> value). ``tcu_parameters``: extra TCU node parameters (name ->
+    value, e.g. ``{'calibration_file': 'my.yaml'}``), applied like ``profile`` and ``mode``: a TCU node
+    that does not declare one is refused. ``log_level`` (e.g. ``'warn'``): the nodes' ROS log
     level, for a context made here. Raises :class:`ScenarioError` (malformed scenario),
     :class:`TcuUnavailableError`, :class:`RunError` (stalled lockstep, a node that cannot start).
     Ctrl-C or SIGTERM (from the main thread: handled as a flag during the run) and a
@@ -184,6 +187,7 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
         raise ScenarioError(f'scenario {scenario.name}: the scenario node loads a file; this one has no path')
     factory = tcu_factory if tcu_factory is not None else default_tcu_factory()
     tcu_wanted = scenario.tcu_parameters()
+    tcu_wanted.update(tcu_parameters or {})
     if profile is not None:
         tcu_wanted['profile'] = profile
     if mode is not None:

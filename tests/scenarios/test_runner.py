@@ -103,6 +103,23 @@ def test_missing_tcu_node_is_reported_not_faked(monkeypatch, short_drive):
         runner.load_factory('just_a_module')
 
 
+def test_extra_tcu_parameters_reach_the_tcu_node_and_undeclared_ones_are_refused(ros_context, short_drive):
+    created = []
+
+    def factory(**kwargs):
+        node = StandInTcu(**kwargs)
+        created.append(node.get_parameter('mode').value)
+        return node
+
+    run_scenario(short_drive, None, tcu_factory=factory, tcu_parameters={'mode': 'sport'}, context=ros_context,
+                 plant_overrides={'end_time_s': 0.05})
+    assert created == ['sport']
+    with pytest.raises(RunError, match=r"declares no parameter 'calibration_file': cannot apply calibration_file "
+                                       r"'x\.yaml'"):
+        run_scenario(short_drive, None, tcu_factory=StandInTcu, tcu_parameters={'calibration_file': 'x.yaml'},
+                     context=ros_context, plant_overrides={'end_time_s': 0.05})
+
+
 class TcuWithoutParameters(Node):
     def __init__(self, **kwargs):
         super().__init__('bare_tcu', **kwargs)
