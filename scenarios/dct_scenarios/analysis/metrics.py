@@ -364,3 +364,19 @@ def summarize(rec, shifts):
         'energy_residual_j': residual,
         'energy_residual_ratio': ratio,
     }
+
+
+def phase_spans(shift):
+    """The phases of one event dict of :func:`analyze`, ``{name: (begin_s, end_s)}``, for figures and reports
+    that mark them: a shift's ``torque_phase`` (start to the off-going release) and ``inertia_phase`` (release
+    to lock-up); a launch has only its slipping time, as ``inertia_phase`` (as ``inertia_phase_s`` says)."""
+    end_s = shift['end_s']
+    if shift['torque_phase_s'] is None:
+        return {'inertia_phase': (end_s - shift['inertia_phase_s'], end_s)}
+    release_s = shift['start_s'] + shift['torque_phase_s']
+    return {'torque_phase': (shift['start_s'], release_s), 'inertia_phase': (release_s, end_s)}
+
+
+def clutch_of(gear):
+    """The clutch that drives ``gear``: 'clutch1' for the odd gears, 'clutch2' for the even gears and reverse."""
+    return _clutch_of(gear)
