@@ -216,7 +216,7 @@ def _cmd_analyze(args):
     summary, shifts = analyze(recording)
     if args.json:
         print(json.dumps({'summary': summary, 'shifts': shifts}, indent=2))
-        return 0
+        return _write_plots(args, recording, summary, shifts)
     print(f'{args.file}: {summary["sim_time_s"]:.2f} s simulated, {summary["distance_m"]:.1f} m, '
           f'max {summary["max_speed_mps"]:.2f} m/s, {summary["launch_count"]} launch(es), '
           f'{summary["shift_count"]} shift(s), energy residual {summary["energy_residual_j"]:.3g} J '
@@ -237,7 +237,39 @@ def _cmd_analyze(args):
             else:
                 cells.append(_fmt(shift[key]))
         print(' '.join(cells))
+    return _write_plots(args, recording, summary, shifts)
+
+
+def _write_plots(args, recording, summary, shifts):
+    """``analyze --plots DIR``: the figures and report.html into DIR; the files are listed (on stderr with
+    --json, so that stdout stays one JSON document)."""
+    if args.plots is None:
+        return 0
+    from dct_scenarios.analysis.plots import write_run_plots
+    from dct_scenarios.analysis.report import write_report
+
+    out_dir = Path(args.plots)
+    try:
+        cap = {} if args.max_shift_figures is None else {'max_shift_figures': args.max_shift_figures}
+        files = write_run_plots(recording, out_dir, shifts, **cap)
+        files.append(write_report(recording, out_dir / 'report.html', summary, shifts, files))
+    except OSError as error:
+        print(f'dct-sim analyze: --plots {out_dir}: {error}', file=sys.stderr)
+        return 1
+    stream = sys.stderr if args.json else sys.stdout
+    for path in files:
+        print(path, file=stream)
     return 0
+
+
+def _non_negative_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f'{text!r} is not an integer >= 0')
+    return value
 
 
 def _cmd_export(args):
@@ -299,6 +331,12 @@ def build_parser():
     analyze.add_argument('file', metavar='FILE.mcap')
     analyze.add_argument('--json', action='store_true',
                          help='print {"summary": {...}, "shifts": [...]} as JSON')
+    analyze.add_argument('--plots', metavar='DIR',
+                         help='also write PNG figures (overview, each launch and shift, summary) and a '
+                              'self-contained report.html into DIR (created); the files are listed')
+    analyze.add_argument('--max-shift-figures', metavar='N', type=_non_negative_int,
+                         help='with --plots: figures for the first N events of each kind (launch, upshift, '
+                              'downshift) only; the summary figure and the report cover all (default 12)')
     analyze.set_defaults(func=_cmd_analyze)
 
     export = sub.add_parser('export', help='export a recording as CSV, one row per control step',

@@ -11,8 +11,8 @@ Per run (:func:`write_run_plots`):
 * per upshift and downshift (paper Figs. 5, 8–10, 12), ``<kind>_<nn>_<from>-<to>.png``: output torque with
   the torque and inertia phases shaded, the relative speed (slip) of both clutches, both clutches' applied
   pressure (and the TCU's commanded pressure, dashed);
-* per launch (Figs. 6–7), ``launch_<nn>_N-<gear>.png``: the launching clutch's torque and the output torque
-  with the slipping time shaded, its pressure, its slip;
+* per launch (Figs. 6–7), ``launch_<nn>_N-<gear>.png``: the launching clutch's torque with the engine's,
+  the output torque, the clutch's pressure and its slip, the slipping time shaded;
 * ``events_summary.png`` when there are events: duration, peak jerk, torque-hole and overshoot ratios and
   clutch energy of every event over the run (long drives: the per-event figures stop after the first
   ``max_shift_figures`` of each kind, the summary shows them all).
@@ -167,15 +167,18 @@ def shift_figure(rec, shift):
 
 
 def launch_figure(rec, shift):
-    """A launch (Figs. 6–7): the launching clutch's torque and the output torque, its pressure, its slip."""
+    """A launch (Figs. 6–7): the launching clutch's torque against the engine's, the output torque (about
+    ten times larger in 1st, hence its own axis), the clutch's pressure and its slip."""
     w = _window(rec.t_s, shift)
     t = rec.t_s[w]
     clutch = metrics.clutch_of(shift['to_gear'])
     name = f'CL{clutch[-1]}'
-    figure, (torque_ax, pressure_ax, slip_ax) = _new_figure(3, event_title(shift))
-    torque_ax.plot(t, rec.effort(clutch)[w], color='C0', linewidth=1.2, label=f'{name} torque')
-    torque_ax.plot(t, rec.effort('output_shaft')[w], color='k', linewidth=1.2, label='output torque')
-    torque_ax.set_ylabel('torque (N·m)')
+    figure, (clutch_ax, output_ax, pressure_ax, slip_ax) = _new_figure(4, event_title(shift), height_per_row=1.9)
+    clutch_ax.plot(t, rec.effort(clutch)[w], color='C0', linewidth=1.2, label=f'{name} torque')
+    clutch_ax.plot(t, rec.effort('engine')[w], color='C1', linewidth=1.0, label='engine torque')
+    clutch_ax.set_ylabel('torque (N·m)')
+    output_ax.plot(t, rec.effort('output_shaft')[w], color='k', linewidth=1.2, label='output torque')
+    output_ax.set_ylabel('output torque (N·m)')
     pressure_ax.plot(t, rec.effort(f'{clutch}_pressure')[w] * PA_TO_BAR, color='C0', linewidth=1.2,
                      label=f'{name} applied')
     commanded = _commanded(rec, clutch)
@@ -186,8 +189,9 @@ def launch_figure(rec, shift):
     slip_ax.plot(t, rec.velocity(clutch)[w], color='C0', linewidth=1.2, label=f'{name} slip')
     slip_ax.set_ylabel('clutch slip (rad/s)')
     slip_ax.set_xlabel('time (s)')
-    _shade_phases((torque_ax, pressure_ax, slip_ax), shift)
-    for ax in (torque_ax, pressure_ax, slip_ax):
+    axes = (clutch_ax, output_ax, pressure_ax, slip_ax)
+    _shade_phases(axes, shift)
+    for ax in axes:
         ax.legend(loc='best', fontsize='small')
     return figure
 

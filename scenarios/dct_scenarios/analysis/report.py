@@ -1,0 +1,153 @@
+"""A one-page HTML report of one run, for people who open it in a browser (no Python, no network needed).
+
+``dct-sim analyze FILE.mcap --plots DIR`` writes it as ``DIR/report.html`` beside the figures of
+:mod:`.plots`. The page is self-contained: the PNG figures are embedded as base64 ``data:`` URIs, the CSS is
+inline, there is no script and no link to anything outside the page. It shows the run's metadata (the
+recording's ``dct_run`` record: scenario, TCU, profile, mode, plant parameters), the run summary and one row
+per event with the field names of ``dct-sim analyze --json`` and their units, then the figures, each
+captioned with its title (the PNG text ``Title`` that :mod:`.plots` writes). Every text is HTML-escaped.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+
+from .metrics import SHIFT_FIELDS, SUMMARY_FIELDS
+
+PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
+# Units from the field names' suffixes (longest first); a field without one is dimensionless.
+UNIT_SUFFIXES = (('_mps175', 'm/s^1.75'), ('_mps3', 'm/s³'), ('_mps', 'm/s'), ('_radps', 'rad/s'),
+                 ('_j', 'J'), ('_s', 's'), ('_m', 'm'))
+METADATA_FIRST = ('scenario', 'tcu', 'tcu_profile', 'tcu_mode', 'scenario_file', 'end_time_s')
+ENERGY_CLUTCHES = ('clutch1', 'clutch2')
+
+STYLE = """
+body { font-family: system-ui, sans-serif; margin: 1.5em auto; max-width: 1100px; color: #222; }
+h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0; }
+th, td { border: 1px solid #ccc; padding: 0.2em 0.5em; }
+th { background: #f0f0f0; } td.number { text-align: right; font-variant-numeric: tabular-nums; }
+th .unit { font-weight: normal; color: #666; }
+.wide { overflow-x: auto; } .warning { color: #a00; }
+figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: 0.9em; color: #444; }
+"""
+
+
+def unit_of(field):
+    """The unit of a field of ``dct-sim analyze --json`` from its name ('' when dimensionless)."""
+    base = field.split('.')[0]
+    for suffix, unit in UNIT_SUFFIXES:
+        if base.endswith(suffix):
+            return unit
+    return ''
+
+
+def format_value(value):
+    """A metric value as shown: '–' for null, integers as they are, floats to 4 significant digits (one
+    decimal from 10^4 on)."""
+    if value is None:
+        return '–'
+    if isinstance(value, float):
+        return f'{value:.1f}' if abs(value) >= 1e4 else f'{value:.4g}'
+    return str(value)
+
+
+def shift_columns():
+    """The event table's columns: :data:`.metrics.SHIFT_FIELDS`, ``clutch_energy_j`` as one column per clutch
+    (``clutch_energy_j.clutch1`` …)."""
+    columns = []
+    for field in SHIFT_FIELDS:
+        if field == 'clutch_energy_j':
+            columns.extend(f'{field}.{clutch}' for clutch in ENERGY_CLUTCHES)
+        else:
+            columns.append(field)
+    return columns
+
+
+def _shift_value(shift, column):
+    field, _dot, clutch = column.partition('.')
+    return shift[field][clutch] if clutch else shift[field]
+
+
+def figure_title(png_path):
+    """The PNG text ``Title`` of a figure (its file name when it has none); ValueError if it is no PNG."""
+    from PIL import Image
+
+    png_path = Path(png_path)
+    with open(png_path, 'rb') as stream:
+        if stream.read(len(PNG_SIGNATURE)) != PNG_SIGNATURE:
+            raise ValueError(f'{png_path}: not a PNG file')
+    with Image.open(png_path) as image:
+        return image.text.get('Title') or png_path.name
+
+
+def _cell(value):
+    is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    return f'<td class="number">{html.escape(format_value(value))}</td>' if is_number \
+        else f'<td>{html.escape(format_value(value))}</td>'
+
+
+def _header(column):
+    unit = unit_of(column)
+    return f'<th>{html.escape(column)}' + (f'<br><span class="unit">{html.escape(unit)}</span>' if unit else '') \
+        + '</th>'
+
+
+def _metadata_rows(rec):
+    run = rec.metadata.get('dct_run', {})
+    ordered = [k for k in METADATA_FIRST if k in run] + [k for k in run if k not in METADATA_FIRST]
+    rows = [('recording', str(rec.path)), ('plant states', str(len(rec)))]
+    rows += [(key, str(run[key])) for key in ordered]
+    return rows
+
+
+def render_report(rec, summary, shifts, figures=()):
+    """The report page as a string: ``summary`` and ``shifts`` as :func:`.metrics.analyze` returns them,
+    ``figures`` the PNG files to embed in that order."""
+    run = rec.metadata.get('dct_run', {})
+    name = run.get('scenario') or Path(str(rec.path)).name
+    title = f'DCT run report: {name}'
+    parts = ['<!DOCTYPE html>', '<html lang="en">', '<head>', '<meta charset="utf-8">',
+             f'<title>{html.escape(title)}</title>', f'<style>{STYLE}</style>', '</head>', '<body>',
+             f'<h1>{html.escape(title)}</h1>']
+    for warning in rec.warnings:
+        parts.append(f'<p class="warning">{html.escape(str(warning))}</p>')
+
+    parts += ['<h2>Run</h2>', '<table class="metadata">']
+    parts += [f'<tr><th>{html.escape(key)}</th><td>{html.escape(value)}</td></tr>' for key, value in
+              _metadata_rows(rec)]
+    parts.append('</table>')
+
+    parts += ['<h2>Summary</h2>', '<table class="summary">', '<tr><th>field</th><th>value</th><th>unit</th></tr>']
+    for field in SUMMARY_FIELDS:
+        parts.append(f'<tr><th>{html.escape(field)}</th>{_cell(summary[field])}'
+                     f'<td>{html.escape(unit_of(field))}</td></tr>')
+    parts.append('</table>')
+
+    columns = shift_columns()
+    parts += [f'<h2>Events ({len(shifts)})</h2>', '<div class="wide"><table class="shifts">',
+              '<tr><th>#</th>' + ''.join(_header(c) for c in columns) + '</tr>']
+    for number, shift in enumerate(shifts, 1):
+        parts.append(f'<tr><td class="number">{number}</td>' + ''.join(_cell(_shift_value(shift, c)) for c in columns)
+                     + '</tr>')
+    parts.append('</table></div>')
+
+    if figures:
+        parts.append('<h2>Figures</h2>')
+    for path in figures:
+        caption = figure_title(path)
+        data = base64.b64encode(Path(path).read_bytes()).decode('ascii')
+        parts.append(f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(caption)}">'
+                     f'<figcaption>{html.escape(caption)}</figcaption></figure>')
+    parts += ['</body>', '</html>', '']
+    return '\n'.join(parts)
+
+
+def write_report(rec, out_path, summary, shifts, figures=()):
+    """Write :func:`render_report` to ``out_path`` (UTF-8); returns the path."""
+    out_path = Path(out_path)
+    out_path.write_text(render_report(rec, summary, shifts, figures), encoding='utf-8')
+    return out_path
