@@ -12,14 +12,17 @@ They are set with ``os.environ.setdefault`` when this module is imported, before
 anything imports rclpy; a value already exported by the caller is kept.
 
 The work itself lives in :mod:`dct_scenarios.plant_drive` (``demo``, ``bench``),
-:mod:`dct_scenarios.scenario` (``list``), :mod:`dct_scenarios.runner` (``run``) and
-:mod:`dct_scenarios.analysis` (``analyze``, ``export``: plain Python, no rclpy),
+:mod:`dct_scenarios.scenario` (``list``), :mod:`dct_scenarios.runner` (``run``),
+:mod:`dct_scenarios.resimulation` (``resim``) and :mod:`dct_scenarios.analysis` (``analyze``, ``export``,
+``compare``: plain Python, no rclpy),
 imported lazily inside the subcommand handlers so that this module imports without
 them (and without rclpy).
 
 Exit codes of ``run``: 0 done, 1 the run failed (no TCU node, a stalled lockstep, a
 node that cannot start), 2 a usage error (unknown scenario, malformed scenario file),
-130 interrupted (Ctrl-C or SIGTERM; the recording is finished all the same).
+130 interrupted (Ctrl-C or SIGTERM; the recording is finished all the same); ``resim`` the same, with 2
+also for a recording that cannot be re-simulated. Exit codes of ``compare``: 0 every limit of the gate
+kept, 1 a limit crossed (a regression), 2 a usage error, a bad gate file or an unreadable recording.
 """
 
 import os
@@ -283,6 +286,89 @@ def _cmd_export(args):
     return 0
 
 
+def _cmd_compare(args):
+    import json
+
+    from dct_scenarios.analysis import compare
+    from dct_scenarios.analysis.metrics import analyze
+
+    try:
+        gate = compare.load_gate(args.gate) if args.gate else compare.Gate()
+        for text in args.limit:
+            gate = gate.with_limit(*compare.parse_limit(text))
+    except compare.GateError as error:
+        print(f'dct-sim compare: {error}', file=sys.stderr)
+        return 2
+    if args.unmatched is not None:
+        gate.unmatched = args.unmatched
+    if args.tolerance is not None:
+        if not 0 <= args.tolerance < float('inf'):
+            print(f'dct-sim compare: --tolerance: value {args.tolerance!r} is not a finite number >= 0 s',
+                  file=sys.stderr)
+            return 2
+        gate.match_tolerance_s = args.tolerance
+    files = [args.baseline, *args.candidates]
+    recordings = []
+    for path in files:
+        recording, _code = _read_for_analysis('compare', path)
+        if recording is None:
+            return 2                       # 1 means a crossed gate here
+        recordings.append(recording)
+    results = [analyze(recording) for recording in recordings]
+    report = compare.compare_runs((files[0], results[0]), list(zip(files[1:], results[1:])), gate)
+    if args.plots:
+        from dct_scenarios.analysis.plots import write_comparison_plots
+
+        labels = [Path(f).stem for f in files]
+        if len(set(labels)) < len(labels):
+            labels = files
+        written = write_comparison_plots(list(zip(labels, recordings)), args.plots,
+                                         run_events=[shifts for _summary, shifts in results])
+        print(f'dct-sim compare: {len(written)} figure(s) in {args.plots}', file=sys.stderr)
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=2))
+    else:
+        print('\n'.join(report.lines()))
+    return 0 if report.passed else 1
+
+
+def _cmd_resim(args):
+    from dct_scenarios.resimulation import ResimulationError, resimulate
+    from dct_scenarios.runner import RunError, TcuUnavailableError, load_factory
+    from dct_scenarios.scenario import ScenarioError
+
+    recording, _code = _read_for_analysis('resim', args.file)
+    if recording is None:
+        return 2
+    try:
+        factory = load_factory(args.tcu) if args.tcu else None
+    except TcuUnavailableError as error:
+        print(f'dct-sim resim: {error}', file=sys.stderr)
+        return 1
+    output = Path(args.out) if args.out else Path(args.file).with_name(Path(args.file).stem + '_resim.mcap')
+    progress = _Progress()
+    with tempfile.TemporaryDirectory(prefix='dct_resim_') as temporary:
+        try:
+            summary = resimulate(recording, output, folder=args.scenario_dir or temporary, tcu_factory=factory,
+                                 profile=args.profile, mode=args.mode, calibration_file=args.calibration,
+                                 progress=None if args.quiet else progress,
+                                 log_level='info' if args.verbose else 'warn')
+        except (ResimulationError, ScenarioError) as error:
+            progress.end()
+            print(f'dct-sim resim: {error}', file=sys.stderr)
+            return 2
+        except RunError as error:
+            progress.end()
+            print(f'dct-sim resim: {error}', file=sys.stderr)
+            return 1
+    progress.end()
+    print('\n'.join(summary.lines()))
+    if summary.interrupted:
+        print('dct-sim resim: interrupted; the recording was finished up to there', file=sys.stderr)
+        return 130
+    return 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='dct-sim',
@@ -344,6 +430,51 @@ def build_parser():
     export.add_argument('file', metavar='FILE.mcap')
     export.add_argument('--csv', metavar='OUT.csv', required=True, help='the CSV file to write')
     export.set_defaults(func=_cmd_export)
+
+    compare = sub.add_parser(
+        'compare', help='compare runs with a baseline: metric deltas per shift, a regression gate',
+        description='Analyse a baseline and candidate recordings, match their events (same kind and gears, in '
+                    'order, nearest start within the tolerance), print the metric deltas per event and of the '
+                    'summary, and check the limits of a gate. Exit codes: 0 every limit kept, 1 a limit '
+                    'crossed, 2 a usage error, a bad gate file or a recording that cannot be read.')
+    compare.add_argument('baseline', metavar='BASELINE.mcap')
+    compare.add_argument('candidates', metavar='CANDIDATE.mcap', nargs='+')
+    compare.add_argument('--gate', metavar='FILE.yaml',
+                         help='limits per metric, e.g. "peak_jerk_mps3: {max_increase: 2.0}", '
+                              '"shift_count: {max_change: 0}", "unmatched: fail" (README "Compare")')
+    compare.add_argument('--limit', metavar='METRIC:KIND=VALUE', action='append', default=[],
+                         help='a limit, added to those of --gate (repeatable), e.g. '
+                              'overshoot_ratio:max_increase_ratio=0.1; kinds: max, min, max_increase, '
+                              'max_decrease, max_change and their _ratio variants')
+    compare.add_argument('--unmatched', choices=('fail', 'ignore'),
+                         help="a missing or added event fails the gate ('fail') or is only reported")
+    compare.add_argument('--tolerance', metavar='S', type=float,
+                         help='largest start-time difference of matched events (default 1 s, or the gate file\'s '
+                              'match_tolerance_s)')
+    compare.add_argument('--json', action='store_true', help='print the result as JSON')
+    compare.add_argument('--plots', metavar='DIR', help='write overlay figures of the runs into DIR')
+    compare.set_defaults(func=_cmd_compare)
+
+    resim = sub.add_parser(
+        'resim', help='re-simulate a recording: its pedals drive a new closed loop (another TCU or calibration)',
+        description='Play the recorded pedals (throttle, brake, selector, paddles, grade) of a recording to a '
+                    'new closed loop from the same initial state, with another TCU profile, mode, calibration '
+                    'or build, and record it. A drive-cycle recording is re-simulated open loop on its recorded '
+                    'pedals (identical driver input, no driver model). Exit codes: 0 done, 1 the run failed, '
+                    '2 a recording or file that cannot be used.')
+    resim.add_argument('file', metavar='FILE.mcap', help='the recording to re-simulate')
+    resim.add_argument('--out', metavar='NEW.mcap', help='the new recording (default FILE_resim.mcap beside FILE)')
+    resim.add_argument('--profile', metavar='NAME', help="TCU profile, instead of the recorded run's")
+    resim.add_argument('--mode', metavar='NAME', help="TCU mode, instead of the recorded run's")
+    resim.add_argument('--calibration', metavar='FILE.yaml',
+                       help="TCU calibration file (tcu.yaml layout), instead of the recorded run's")
+    resim.add_argument('--tcu', metavar='MODULE:CLASS', help='the TCU node (default dct_tcu.tcu_node:TcuNode)')
+    resim.add_argument('--scenario-dir', metavar='DIR',
+                       help='keep the scenario written from the recording (YAML + CSV) in DIR (default: a '
+                            'temporary folder)')
+    resim.add_argument('--quiet', action='store_true', help='no progress line')
+    resim.add_argument('--verbose', action='store_true', help="show the nodes' ROS log messages (INFO and up)")
+    resim.set_defaults(func=_cmd_resim)
     return parser
 
 
