@@ -1,0 +1,190 @@
+"""The HTML report of analysis/report.py and `dct-sim analyze --plots`: the page parses, holds every event row
+and metric value with the JSON field names, embeds its figures as data URIs, references nothing outside
+itself and escapes every text."""
+
+import base64
+import json
+import re
+from html.parser import HTMLParser
+
+import pytest
+
+from analysis.test_plots import UPSHIFT, synthetic_recording
+from dct_scenarios import cli
+from dct_scenarios.analysis import metrics, plots, report
+
+HOSTILE = '<script>alert("x")</script>'
+
+
+class _Page(HTMLParser):
+    """Tags, attributes, the title and the tables' cell texts of a page."""
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.tags, self.attributes, self.tables = [], [], {}
+        self.title = ''
+        self.captions = []
+        self._in, self._table, self._row, self._cell = None, None, None, None
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        self.attributes.extend((tag, name, value) for name, value in attrs)
+        attrs = dict(attrs)
+        if tag in ('title', 'figcaption'):
+            self._in = tag
+            if tag == 'figcaption':
+                self.captions.append('')
+        elif tag == 'table':
+            self._table = self.tables.setdefault(attrs.get('class'), [])
+        elif tag == 'tr':
+            self._row = []
+            self._table.append(self._row)
+        elif tag in ('td', 'th'):
+            self._cell = []
+
+    def handle_endtag(self, tag):
+        if tag in ('title', 'figcaption'):
+            self._in = None
+        elif tag in ('td', 'th'):
+            self._row.append(' '.join(''.join(self._cell).split()))
+            self._cell = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell.append(data + ' ')
+        if self._in == 'title':
+            self.title += data
+        elif self._in == 'figcaption':
+            self.captions[-1] += data
+
+
+def _parse(text):
+    page = _Page()
+    page.feed(text)
+    page.close()
+    return page
+
+
+def _run(tmp_path, scenario='synthetic', events=(UPSHIFT, (2, 1, 2.00, 2.15, 2.50))):
+    rec = synthetic_recording(list(events), 4.0, launch=(0.1, 0.2, 0.5), scenario=scenario)
+    summary, shifts = metrics.analyze(rec)
+    figures = plots.write_run_plots(rec, tmp_path, shifts)
+    return rec, summary, shifts, figures
+
+
+def _same(cell, value):
+    if value is None:
+        return cell == '–'
+    if isinstance(value, str):
+        return cell == value
+    return float(cell) == pytest.approx(value, rel=5e-4, abs=1e-12)
+
+
+def test_report_holds_every_event_row_and_metric_value(tmp_path):
+    rec, summary, shifts, figures = _run(tmp_path)
+    assert [s['kind'] for s in shifts] == ['launch', 'upshift', 'downshift']
+    page = _parse(report.render_report(rec, summary, shifts, figures))
+    header, *rows = page.tables['shifts']
+    # the field names of `dct-sim analyze --json`, the clutch energies one column per clutch, with units
+    fields = [f for f in metrics.SHIFT_FIELDS if f != 'clutch_energy_j']
+    names = [cell.split(' ')[0] for cell in header[1:]]
+    assert set(names) == set(fields) | {'clutch_energy_j.clutch1', 'clutch_energy_j.clutch2'}
+    assert header[1 + names.index('start_s')] == 'start_s s'
+    assert header[1 + names.index('peak_jerk_mps3')] == 'peak_jerk_mps3 m/s³'
+    assert header[1 + names.index('engine_flare_radps')] == 'engine_flare_radps rad/s'
+    assert header[1 + names.index('clutch_energy_j.clutch2')] == 'clutch_energy_j.clutch2 J'
+    assert header[1 + names.index('torque_hole_ratio')] == 'torque_hole_ratio'
+    assert len(rows) == len(shifts)
+    for number, (row, shift) in enumerate(zip(rows, shifts), 1):
+        assert row[0] == str(number)
+        for name, cell in zip(names, row[1:]):
+            field, _dot, clutch = name.partition('.')
+            value = shift[field][clutch] if clutch else shift[field]
+            assert _same(cell, value), (number, name, cell, value)
+    launch_row = rows[0]
+    assert launch_row[1 + names.index('torque_phase_s')] == '–'
+    assert float(rows[1][1 + names.index('start_s')]) == pytest.approx(1.00)       # the built upshift
+    assert float(rows[2][1 + names.index('end_s')]) == pytest.approx(2.50)         # the built downshift
+    summary_rows = {row[0]: row[1:] for row in page.tables['summary'][1:]}
+    assert list(summary_rows) == list(metrics.SUMMARY_FIELDS)
+    for field, (cell, unit) in summary_rows.items():
+        assert _same(cell, summary[field]), field
+    assert summary_rows['distance_m'][1] == 'm' and summary_rows['shift_count'] == ['2', '']
+
+
+def test_report_is_self_contained_and_embeds_the_figures(tmp_path):
+    rec, summary, shifts, figures = _run(tmp_path)
+    text = report.render_report(rec, summary, shifts, figures)
+    page = _parse(text)
+    outside_images = re.sub(r'data:image/png;base64,[A-Za-z0-9+/=]+', 'data:', text)
+    for reference in ('http:', 'https:', '//', 'url(', '@import', 'file:'):
+        assert reference not in outside_images
+    assert 'script' not in page.tags and 'link' not in page.tags and 'iframe' not in page.tags
+    sources = [value for tag, name, value in page.attributes if name == 'src']
+    assert len(sources) == len(figures) == 5
+    assert not [a for a in page.attributes if a[1] in ('href', 'action', 'data', 'poster')]
+    for source, path in zip(sources, figures):
+        assert source.startswith('data:image/png;base64,')
+        assert base64.b64decode(source.split(',', 1)[1]) == path.read_bytes()
+    assert page.captions == ['Run overview: synthetic', 'Launch in gear 1 at 0.10 s', 'Upshift 1→2 at 1.00 s',
+                             'Downshift 2→1 at 2.00 s', 'Events of the run: 3 event(s)']
+    metadata = dict(row for row in page.tables['metadata'])
+    assert metadata['scenario'] == 'synthetic' and metadata['tcu'] == 'test.Tcu'
+    assert metadata['tcu_profile'] == 'optimal' and metadata['plant states'] == str(len(rec))
+
+
+def test_metadata_and_title_are_escaped(tmp_path):
+    rec, summary, shifts, figures = _run(tmp_path, scenario=HOSTILE, events=[UPSHIFT])
+    rec.metadata['dct_run']['tcu'] = 'a & b <i>'
+    rec.warnings.append('truncated <b>here</b>')
+    text = report.render_report(rec, summary, shifts, figures)
+    assert HOSTILE not in text and '<i>' not in text and '<b>' not in text
+    assert '&lt;script&gt;' in text
+    page = _parse(text)
+    assert 'script' not in page.tags and 'i' not in page.tags and 'b' not in page.tags
+    assert page.title == f'DCT run report: {HOSTILE}'                # escaped, it reads back as written
+    assert dict(page.tables['metadata'])['tcu'] == 'a & b <i>'
+    assert page.captions[0] == f'Run overview: {HOSTILE}'            # the figure title, escaped too
+
+
+def test_write_report_and_a_file_that_is_no_png(tmp_path):
+    rec, summary, shifts, figures = _run(tmp_path, events=[UPSHIFT])
+    out = report.write_report(rec, tmp_path / 'report.html', summary, shifts, figures)
+    assert out.read_text(encoding='utf-8') == report.render_report(rec, summary, shifts, figures)
+    fake = tmp_path / 'fake.png'
+    fake.write_bytes(b'GIF89a')
+    with pytest.raises(ValueError, match='fake.png: not a PNG file'):
+        report.render_report(rec, summary, shifts, [fake])
+
+
+def test_analyze_plots_writes_figures_and_report(upshift_recording, tmp_path, capsys):
+    out = tmp_path / 'figures'
+    assert cli.main(['analyze', str(upshift_recording), '--plots', str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    expected = ['overview.png', 'launch_01_N-1.png', 'upshift_01_1-2.png', 'events_summary.png', 'report.html']
+    assert lines[-5:] == [str(out / name) for name in expected]
+    assert sorted(p.name for p in out.iterdir()) == sorted(expected)
+    page = _parse((out / 'report.html').read_text(encoding='utf-8'))
+    assert len(page.tables['shifts']) == 1 + 2
+    assert dict(page.tables['metadata'])['scenario'] == 'paper_upshift_12_optimal'
+    assert dict(page.tables['metadata'])['tcu_profile'] == 'optimal'
+
+
+def test_analyze_plots_with_json_and_a_cap(upshift_recording, tmp_path, capsys):
+    out = tmp_path / 'capped'
+    assert cli.main(['analyze', str(upshift_recording), '--json', '--plots', str(out),
+                     '--max-shift-figures', '0']) == 0
+    captured = capsys.readouterr()
+    assert list(json.loads(captured.out)) == ['summary', 'shifts']       # stdout stays one JSON document
+    assert captured.err.splitlines() == [str(out / n) for n in ('overview.png', 'events_summary.png', 'report.html')]
+
+
+def test_analyze_plots_errors(upshift_recording, tmp_path, capsys):
+    blocker = tmp_path / 'a_file'
+    blocker.write_text('')
+    assert cli.main(['analyze', str(upshift_recording), '--plots', str(blocker)]) == 1
+    assert f'--plots {blocker}' in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(['analyze', str(upshift_recording), '--plots', str(tmp_path), '--max-shift-figures', 'many'])
+    assert exit_.value.code == 2
+    assert "--max-shift-figures: 'many' is not an integer >= 0" in capsys.readouterr().err
