@@ -217,12 +217,11 @@ def resimulate(recording, output, *, folder, tcu_factory=None, profile=None, mod
         from .analysis.reader import read_recording
 
         recording = read_recording(recording)
+    if calibration_file is not None and not Path(calibration_file).is_file():
+        raise ScenarioError(f'{calibration_file}: no such calibration file')
     scenario = scenario_from_recording(recording, folder)
     tcu_parameters = recorded_tcu_parameters(recording)
     if calibration_file is not None:
-        calibration = Path(calibration_file)
-        if not calibration.is_file():
-            raise ScenarioError(f'{calibration_file}: no such calibration file')
-        tcu_parameters['calibration_file'] = str(calibration.resolve())
+        tcu_parameters['calibration_file'] = str(Path(calibration_file).resolve())
     return run_scenario(scenario, output, tcu_factory=tcu_factory, profile=profile, mode=mode,
                         tcu_parameters=tcu_parameters, progress=progress, log_level=log_level)
