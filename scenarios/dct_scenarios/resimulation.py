@@ -35,7 +35,7 @@ import yaml
 
 from dct_msgs_py import rows
 
-from .scenario import ODD_GEARS, ScenarioError, load_scenario
+from .scenario import ScenarioError, load_scenario
 
 RUN_METADATA = 'dct_run'
 TABLE_COLUMNS = ('time_s', 'throttle', 'brake', 'grade_rad', 'selector', 'paddle_up', 'paddle_down')
