@@ -245,6 +245,14 @@ def test_compare_exit_1_on_unmatched_shifts_and_a_summary_limit(upshift_recordin
         assert f'{label}: missing in the candidate' in out
     for label in ('downshift 3->2 #1', 'downshift 2->1 #1'):
         assert f'{label}: added in the candidate' in out
+    assert cli.main(['compare', str(upshift_recording), str(downshift_recording), '--unmatched', 'fail',
+                     '--json']) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert report['passed'] is False and report['gate']['unmatched'] == 'fail'
+    violations = report['candidates'][0]['violations']
+    assert [(v['where'], v['metric']) for v in violations] == [
+        ('launch 0->1 #1', 'unmatched'), ('upshift 1->2 #1', 'unmatched'), ('downshift 3->2 #1', 'unmatched'),
+        ('downshift 2->1 #1', 'unmatched')]
 
 
 def test_compare_exit_2_on_bad_input(upshift_recording, tmp_path, capsys):

@@ -144,19 +144,25 @@ def test_drive_cycle_is_replayed_open_loop_exactly(tmp_path):
     assert len(np.unique(throttle)) > 100          # the driver's throttle, every step a new value
 
 
-def test_grade_over_distance_stays_over_distance(write_scenario, tmp_path):
+def test_grade_over_distance_stays_over_distance_and_selector_and_paddles_replay(write_scenario, tmp_path):
     path = write_scenario("""\
         end_time_s: 4.0
         initial: {speed_kmh: 0.0, selector: D, gear: 1}
         inputs:
           throttle: {interpolation: linear, points: [[0.0, 0.0], [0.3, 0.0], [0.6, 0.8]]}
           brake: 0.0
+          selector: {points: [[0.0, D], [1.5, M]]}
+          paddle_up: {points: [[0.0, 0], [2.5, 1], [2.7, 0]]}
         grade: {unit: percent, over: distance, interpolation: linear, points: [[0.0, 0.0], [3.0, 10.0]]}
         """, 'uphill')
     original = tmp_path / 'uphill.mcap'
     run_scenario(path, original)
+    pedals = read_recording(original).pedals
+    assert pedals['selector_m'].any() and pedals['paddle_up'].any()     # both channels are exercised
     replay = scenario_from_recording(original, tmp_path / 'replay')
     assert replay.grade_over == 'distance'
+    assert [replay.pedals_at(round(t * 1e9)).selector for t in (1.49, 1.5)] == ['D', 'M']
+    assert [replay.pedals_at(round(t * 1e9)).paddle_up for t in (2.49, 2.5, 2.69, 2.7)] == [False, True, True, False]
     assert replay.pedals_at(10_000_000, 1.5).grade_rad == pytest.approx(np.arctan(0.05))
     again = tmp_path / 'again.mcap'
     resimulate(original, again, folder=tmp_path / 'again')
