@@ -99,7 +99,8 @@ def test_shift_figure_shows_the_series_and_shades_the_built_phases():
     assert figure.get_suptitle() == 'Upshift 1→2 at 1.00 s'
     # 0.5 s before the start to 1.0 s after the lock-up
     t, keep = _window(rec, 0.50, 2.50)
-    assert torque_ax.lines[0].get_xydata() == pytest.approx(np.column_stack([t, rec.state['output_shaft.effort'][keep]]))
+    torque = np.column_stack([t, rec.state['output_shaft.effort'][keep]])
+    assert torque_ax.lines[0].get_xydata() == pytest.approx(torque)
     assert slip_ax.lines[0].get_ydata() == pytest.approx(rec.state['clutch1.velocity'][keep])
     assert slip_ax.lines[1].get_ydata() == pytest.approx(rec.state['clutch2.velocity'][keep])
     assert [line.get_label() for line in slip_ax.lines] == ['CL1 (off-going)', 'CL2 (on-coming)']
@@ -289,3 +290,22 @@ def test_figures_of_a_real_upshift_run(upshift_recording, tmp_path):
     assert len(spans) == 2 and spans[0][1] == pytest.approx(spans[1][0])
     assert spans[0][0] == pytest.approx(upshift['start_s']) and spans[1][1] == pytest.approx(upshift['end_s'])
     assert 7.0 < upshift['speed_at_start_mps'] < 11.0
+
+
+def test_a_run_without_events_gets_the_overview_only(tmp_path):
+    rec = synthetic_recording([], 2.0)                  # 1st locked throughout: nothing to detect
+    assert metrics.analyze(rec)[1] == []
+    assert [p.name for p in plots.write_run_plots(rec, tmp_path)] == ['overview.png']
+
+
+def test_names_with_dollar_signs_are_drawn_as_written(tmp_path):
+    from PIL import Image
+
+    rec = synthetic_recording([UPSHIFT], 3.0, scenario=r'cost $\x$')   # not valid mathtext
+    written = plots.write_run_plots(rec, tmp_path / 'run')           # no mathtext parse of the title
+    with Image.open(written[0]) as image:
+        assert image.text['Title'] == r'Run overview: cost $\x$'
+    runs = [(r'$\x$', rec), ('b $ c', rec)]
+    assert len(plots.write_comparison_plots(runs, tmp_path / 'compare')) == 2
+    legend = plots.comparison_overview_figure(runs).axes[0].get_legend()
+    assert [text.get_text() for text in legend.get_texts()] == [r'\$\x\$', r'b \$ c']

@@ -78,10 +78,15 @@ def _new_figure(rows, title, height_per_row=2.3, width=9.0):
     figure = Figure(figsize=(width, 0.9 + height_per_row * rows), dpi=DPI, layout='constrained')
     FigureCanvasAgg(figure)
     axes = figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
-    figure.suptitle(title)
+    figure.suptitle(title, parse_math=False)       # scenario names and labels are shown as written
     for ax in axes:
         ax.grid(True, alpha=0.3)
     return figure, axes
+
+
+def _literal(text):
+    """A legend label shown as written (matplotlib reads text between two '$' as mathematics)."""
+    return str(text).replace('$', r'\$')
 
 
 def _save(figure, path):
@@ -290,9 +295,10 @@ def comparison_overview_figure(runs):
     """Vehicle speed and engine speed of every run over time, one line per run on each axis."""
     figure, (speed_ax, engine_ax) = _new_figure(2, f'Runs compared: {", ".join(str(lb) for lb, _r in runs)}')
     for i, (label, rec) in enumerate(runs):
-        speed_ax.plot(rec.t_s, rec.velocity('vehicle') * MPS_TO_KMH, color=f'C{i}', linewidth=1.0, label=str(label))
+        speed_ax.plot(rec.t_s, rec.velocity('vehicle') * MPS_TO_KMH, color=f'C{i}', linewidth=1.0,
+                      label=_literal(label))
         engine_ax.plot(rec.t_s, rec.velocity('engine') * RADPS_TO_RPM, color=f'C{i}', linewidth=1.0,
-                       label=str(label))
+                       label=_literal(label))
     speed_ax.set_ylabel('vehicle speed (km/h)')
     engine_ax.set_ylabel('engine speed (rpm)')
     engine_ax.set_xlabel('time (s)')
@@ -312,12 +318,12 @@ def comparison_event_figure(runs, shifts, key):
     for i, ((label, rec), shift) in enumerate(zip(runs, shifts)):
         w = _window(rec.t_s, shift)
         t = rec.t_s[w] - shift['start_s']
-        torque_ax.plot(t, rec.effort('output_shaft')[w], color=f'C{i}', linewidth=1.2, label=str(label))
+        torque_ax.plot(t, rec.effort('output_shaft')[w], color=f'C{i}', linewidth=1.2, label=_literal(label))
         pressure_ax.plot(t, rec.effort(f'{oncoming}_pressure')[w] * PA_TO_BAR, color=f'C{i}', linewidth=1.2,
-                         label=f'{label}: CL{oncoming[-1]} on-coming')
+                         label=_literal(f'{label}: CL{oncoming[-1]} on-coming'))
         if offgoing is not None:
-            pressure_ax.plot(t, rec.effort(f'{offgoing}_pressure')[w] * PA_TO_BAR, color=f'C{i}',
-                             linewidth=1.0, linestyle='--', label=f'{label}: CL{offgoing[-1]} off-going')
+            pressure_ax.plot(t, rec.effort(f'{offgoing}_pressure')[w] * PA_TO_BAR, color=f'C{i}', linewidth=1.0,
+                             linestyle='--', label=_literal(f'{label}: CL{offgoing[-1]} off-going'))
     torque_ax.set_ylabel('output torque (N·m)')
     pressure_ax.set_ylabel('clutch pressure (bar)')
     pressure_ax.set_xlabel('time from the start of the shift (s)')
