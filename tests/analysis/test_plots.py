@@ -266,6 +266,8 @@ def test_comparison_takes_only_pairs_every_run_has_or_the_chosen_one(tmp_path):
         plots.write_comparison_plots([], tmp_path / 'empty')
     with pytest.raises(ValueError, match=r'runs\[0\]'):
         plots.write_comparison_plots([with_down], tmp_path / 'bare')
+    with pytest.raises(ValueError, match=r"events: \('upshift', 1\) is not a \(kind, from_gear, to_gear\)"):
+        plots.write_comparison_plots(runs, tmp_path / 'short', events=[('upshift', 1)])
     with pytest.raises(ValueError, match='occurrence'):
         plots.write_comparison_plots(runs, tmp_path / 'zero', occurrence=0)
 
@@ -309,3 +311,18 @@ def test_names_with_dollar_signs_are_drawn_as_written(tmp_path):
     assert len(plots.write_comparison_plots(runs, tmp_path / 'compare')) == 2
     legend = plots.comparison_overview_figure(runs).axes[0].get_legend()
     assert [text.get_text() for text in legend.get_texts()] == [r'\$\x\$', r'b \$ c']
+
+
+def test_comparison_of_the_second_occurrence(tmp_path):
+    from PIL import Image
+
+    twice = synthetic_recording([UPSHIFT, (2, 1, 2.00, 2.15, 2.50), (1, 2, 3.00, 3.15, 3.50)], 5.0)
+    runs = [('a', twice), ('b', twice)]
+    written = plots.write_comparison_plots(runs, tmp_path / 'second', events=[('upshift', 1, 2)], occurrence=2)
+    with Image.open(written[1]) as image:
+        assert image.text['Title'] == 'Upshift 1→2: a at 3.00 s, b at 3.00 s'
+    # no third 1->2 upshift: without a chosen pair it is left out, a chosen pair is refused
+    assert [p.name for p in plots.write_comparison_plots(runs, tmp_path / 'third', occurrence=3)] == \
+        ['compare_overview.png']
+    with pytest.raises(ValueError, match='have no upshift 1→2 number 3'):
+        plots.write_comparison_plots(runs, tmp_path / 'third', events=[('upshift', 1, 2)], occurrence=3)

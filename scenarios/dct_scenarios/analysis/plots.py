@@ -115,6 +115,7 @@ def _shade_phases(axes, shift):
 
 
 def _commanded(rec, clutch):
+    """The TCU's commanded pressure of a clutch, None when no step has a command (a run without a TCU)."""
     values = rec.command[f'{clutch}.effort']
     return None if np.all(np.isnan(values)) else values
 
@@ -286,6 +287,13 @@ def common_event_keys(events_per_run):
     return keys
 
 
+def _checked_key(key):
+    if not (isinstance(key, (tuple, list)) and len(key) == 3 and key[0] in KINDS
+            and all(isinstance(g, int) and not isinstance(g, bool) for g in key[1:])):
+        raise ValueError(f'events: {key!r} is not a (kind, from_gear, to_gear) with kind one of {", ".join(KINDS)}')
+    return tuple(key)
+
+
 def _nth_event(events, key, occurrence):
     matching = [s for s in events if _event_key(s) == key]
     return matching[occurrence - 1] if len(matching) >= occurrence else None
@@ -348,7 +356,7 @@ def write_comparison_plots(runs, out_dir, *, events=None, occurrence=1, run_even
         run_events = [metrics.analyze(rec)[1] for _label, rec in runs]
     elif len(run_events) != len(runs):
         raise ValueError(f'run_events: {len(run_events)} event lists for {len(runs)} runs')
-    keys = common_event_keys(run_events) if events is None else [tuple(k) for k in events]
+    keys = common_event_keys(run_events) if events is None else [_checked_key(k) for k in events]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = [_save(comparison_overview_figure(runs), out_dir / 'compare_overview.png')]
