@@ -32,6 +32,7 @@ from array import array
 from dataclasses import dataclass
 from operator import attrgetter
 
+from . import cdr
 from . import rows as R
 
 NS_PER_S = 1_000_000_000
@@ -189,21 +190,25 @@ _STATE_ROWS_LIST = list(R.PLANT_STATE_ROWS)
 _N_SLEEVES = len(R.SLEEVES)
 
 
-def plant_state_to_joint_state(state, stamp_ns: int, msg=None):
-    """PlantState -> ``sensor_msgs/JointState`` stamped ``stamp_ns`` (fills ``msg`` when given)."""
-    if msg is None:
-        from sensor_msgs.msg import JointState
-        msg = JointState()
+def plant_state_arrays(state) -> tuple:
+    """PlantState -> the ``(position, velocity, effort)`` arrays of its rows (``rows.PLANT_STATE_ROWS``)."""
     positions, phases = state.sleeve_positions, state.sleeve_phases
     if len(positions) != _N_SLEEVES or len(phases) != _N_SLEEVES:
         raise ValueError(f'plant state: expected {_N_SLEEVES} sleeves {R.SLEEVES}, got positions '
                          f'{positions!r} and phases {phases!r}')
     source = [*_STATE_GETTER(state), *positions, *phases, 0.0]
     get = source.__getitem__
+    return (array('d', map(get, _STATE_POSITION_SRC)), array('d', map(get, _STATE_VELOCITY_SRC)),
+            array('d', map(get, _STATE_EFFORT_SRC)))
+
+
+def plant_state_to_joint_state(state, stamp_ns: int, msg=None):
+    """PlantState -> ``sensor_msgs/JointState`` stamped ``stamp_ns`` (fills ``msg`` when given)."""
+    if msg is None:
+        from sensor_msgs.msg import JointState
+        msg = JointState()
     _set_names(msg, _STATE_ROWS_LIST)
-    msg.position = array('d', map(get, _STATE_POSITION_SRC))
-    msg.velocity = array('d', map(get, _STATE_VELOCITY_SRC))
-    msg.effort = array('d', map(get, _STATE_EFFORT_SRC))
+    msg.position, msg.velocity, msg.effort = plant_state_arrays(state)
     set_stamp(msg.header.stamp, stamp_ns)
     return msg
 
@@ -303,28 +308,37 @@ _COMMAND_LABELS = tuple(f'TCU command: row {row!r} {R.SLOT_NAMES[slot]} ({field}
                         for row, slot, field in R.TCU_COMMAND_LAYOUT)
 
 
+def tcu_command_arrays(command: TcuCommand) -> tuple:
+    """TcuCommand -> the ``(position, velocity, effort)`` arrays of its rows (``rows.TCU_COMMAND_ROWS``)."""
+    return (array('d', (0.0, 0.0, command.odd_gear_target, command.even_gear_target, 0.0)),
+            array('d', _COMMAND_ZEROS),
+            array('d', (command.clutch1_pressure_pa, command.clutch2_pressure_pa, 0.0, 0.0,
+                        command.torque_reduction_nm)))
+
+
 def tcu_command_to_joint_state(command: TcuCommand, stamp_ns: int, msg=None):
     """TcuCommand -> ``sensor_msgs/JointState`` stamped ``stamp_ns`` (the state it answers)."""
     if msg is None:
         from sensor_msgs.msg import JointState
         msg = JointState()
     _set_names(msg, _COMMAND_ROWS_LIST)
-    msg.position = array('d', (0.0, 0.0, command.odd_gear_target, command.even_gear_target, 0.0))
-    msg.velocity = array('d', _COMMAND_ZEROS)
-    msg.effort = array('d', (command.clutch1_pressure_pa, command.clutch2_pressure_pa, 0.0, 0.0,
-                             command.torque_reduction_nm))
+    msg.position, msg.velocity, msg.effort = tcu_command_arrays(command)
     set_stamp(msg.header.stamp, stamp_ns)
     return msg
+
+
+def tcu_command_from_values(values) -> TcuCommand:
+    """TcuCommand from the values of ``rows.TCU_COMMAND_LAYOUT``, in its order (ValueError naming a bad row)."""
+    _check_finite(values, _COMMAND_LABELS)
+    return TcuCommand(values[0], values[1], _as_int(values[2], _COMMAND_LABELS[2]),
+                      _as_int(values[3], _COMMAND_LABELS[3]), values[4])
 
 
 def joint_state_to_tcu_command(msg) -> TcuCommand:
     """``sensor_msgs/JointState`` of ``/dct/tcu/command`` -> TcuCommand (ValueError naming a bad row)."""
     i1, i2, iodd, ieven, ired = _row_indices(msg.name, R.TCU_COMMAND_ROWS, _COMMAND_ROWS_LIST, 'TCU command')
     position, _velocity, effort = _slot_arrays(msg, 'TCU command', optional=(R.VELOCITY,))
-    values = (effort[i1], effort[i2], position[iodd], position[ieven], effort[ired])
-    _check_finite(values, _COMMAND_LABELS)
-    return TcuCommand(values[0], values[1], _as_int(values[2], _COMMAND_LABELS[2]),
-                      _as_int(values[3], _COMMAND_LABELS[3]), values[4])
+    return tcu_command_from_values((effort[i1], effort[i2], position[iodd], position[ieven], effort[ired]))
 
 
 # ------------------------------------------------------------------------------- pedals
@@ -337,24 +351,34 @@ _SELECTOR_BUTTONS = {position: tuple(int(i == j) for j in range(_N_SELECTOR))
 _SELECTOR_OF_BUTTONS = {buttons: position for position, buttons in _SELECTOR_BUTTONS.items()}
 
 
-def pedals_to_joy(pedals: Pedals, stamp_ns: int, msg=None):
-    """Pedals -> ``sensor_msgs/Joy`` stamped ``stamp_ns`` (the state it answers)."""
+def pedals_arrays(pedals: Pedals) -> tuple:
+    """Pedals -> the ``(axes, buttons)`` of its ``sensor_msgs/Joy``."""
     try:
         selector = _SELECTOR_BUTTONS[pedals.selector]
     except (KeyError, TypeError):
         raise ValueError(f'pedals: selector {pedals.selector!r} is not one of {R.SELECTOR_POSITIONS}') from None
+    return (array('f', (pedals.throttle, pedals.brake, pedals.grade_rad)),
+            array('i', (*selector, int(bool(pedals.paddle_up)), int(bool(pedals.paddle_down)))))
+
+
+def pedals_to_joy(pedals: Pedals, stamp_ns: int, msg=None):
+    """Pedals -> ``sensor_msgs/Joy`` stamped ``stamp_ns`` (the state it answers)."""
+    axes, buttons = pedals_arrays(pedals)
     if msg is None:
         from sensor_msgs.msg import Joy
         msg = Joy()
-    msg.axes = array('f', (pedals.throttle, pedals.brake, pedals.grade_rad))
-    msg.buttons = array('i', (*selector, int(bool(pedals.paddle_up)), int(bool(pedals.paddle_down))))
+    msg.axes, msg.buttons = axes, buttons
     set_stamp(msg.header.stamp, stamp_ns)
     return msg
 
 
 def joy_to_pedals(msg) -> Pedals:
     """``sensor_msgs/Joy`` of ``/dct/driver/pedals`` -> Pedals (ValueError naming a bad axis/button)."""
-    axes, buttons = msg.axes, msg.buttons
+    return pedals_from_arrays(msg.axes, msg.buttons)
+
+
+def pedals_from_arrays(axes, buttons) -> Pedals:
+    """Pedals from the axes and buttons of a ``sensor_msgs/Joy`` (ValueError naming a bad axis/button)."""
     if len(axes) != _N_AXES:
         raise ValueError(f'pedals: expected {_N_AXES} axes {R.PEDAL_AXES}, got {len(axes)}: {list(axes)!r}')
     if len(buttons) != _N_BUTTONS:
@@ -371,6 +395,63 @@ def joy_to_pedals(msg) -> Pedals:
         if value not in (0, 1):
             raise ValueError(f'pedals: buttons[{index}] ({R.PEDAL_BUTTONS[index]}): expected 0 or 1, got {value!r}')
     return Pedals(throttle, brake, grade, selector, up == 1, down == 1)
+
+
+# --------------------------------------------------------------------- the wire (CDR bytes)
+STATE_WRITER = cdr.JointStateWriter(R.PLANT_STATE_ROWS)      # encode(ns, *plant_state_arrays(state))
+_COMMAND_WRITER = cdr.JointStateWriter(R.TCU_COMMAND_ROWS)
+_PEDALS_WRITER = cdr.JoyWriter(_N_AXES, _N_BUTTONS)
+
+
+def tcu_command_bytes(command: TcuCommand, stamp_ns: int) -> bytes:
+    """TcuCommand -> the serialized ``sensor_msgs/JointState`` of ``/dct/tcu/command``."""
+    return _COMMAND_WRITER.encode(stamp_ns, *tcu_command_arrays(command))
+
+
+def pedals_bytes(pedals: Pedals, stamp_ns: int) -> bytes:
+    """Pedals -> the serialized ``sensor_msgs/Joy`` of ``/dct/driver/pedals``."""
+    return _PEDALS_WRITER.encode(stamp_ns, *pedals_arrays(pedals))
+
+
+def pedals_from_bytes(data) -> tuple[int, Pedals]:
+    """``(stamp_ns, Pedals)`` of a serialized ``/dct/driver/pedals`` (ValueError naming what is wrong)."""
+    ns, axes, buttons = cdr.read_joy(data)
+    return ns, pedals_from_arrays(axes, buttons)
+
+
+class TcuCommandReader:
+    """``(stamp_ns, TcuCommand)`` of serialized ``/dct/tcu/command`` messages.
+
+    The contract's layout is read straight from the bytes (:class:`dct_msgs_py.cdr.JointStateFields`);
+    a message it cannot use (a row missing or twice, arrays of the wrong length) is deserialized and
+    decoded by :func:`joint_state_to_tcu_command`, so the error names the row.
+    """
+
+    def __init__(self):
+        self._fields = cdr.JointStateFields([(row, slot) for row, slot, _field in R.TCU_COMMAND_LAYOUT],
+                                            allow_empty_velocity=True)
+
+    def __call__(self, data) -> tuple[int, TcuCommand]:
+        ns = cdr.stamp_ns(data)
+        try:
+            values = self._fields(data)
+        except (KeyError, ValueError):
+            return ns, joint_state_to_tcu_command(deserialize(data, 'sensor_msgs/msg/JointState'))
+        return ns, tcu_command_from_values(values)
+
+
+def deserialize(data, type_name: str):
+    """A message object of ``type_name`` (``pkg/msg/Type``) from serialized bytes (ValueError if unreadable)."""
+    from importlib import import_module
+
+    from rclpy.serialization import deserialize_message
+
+    package, _msg, name = type_name.split('/')
+    msg_type = getattr(import_module(f'{package}.msg'), name)
+    try:
+        return deserialize_message(bytes(data), msg_type)
+    except Exception as error:      # noqa: BLE001 -- rclpy raises its own error types for bad CDR
+        raise ValueError(f'{type_name}: cannot deserialize {len(data)} bytes ({error})') from None
 
 
 # ------------------------------------------------------------------------------- merging

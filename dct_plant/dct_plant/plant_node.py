@@ -1,7 +1,9 @@
 """The plant node ``dct_plant``: a thin ROS 2 shell around the physics core (:mod:`dct_plant.model`).
 
 It converts messages (:mod:`dct_msgs_py.conversions`) and calls the core; the physics is the core's and
-the control is the TCU's. Topics, rows and QoS are the contract in :mod:`dct_msgs_py`.
+the control is the TCU's. Topics, rows and QoS are the contract in :mod:`dct_msgs_py`. The lockstep
+messages travel serialized both ways (``publish(bytes)``, ``raw=True`` subscriptions, the codecs of
+:mod:`dct_msgs_py.cdr`): no rclpy message object is built on the hot path.
 
 Time. The plant owns simulated time, published on ``/clock``. Step k is at ``t_k = k * control_period_s``
 (integer nanoseconds), k = 1, 2, ...: the plant first integrates ``[0, t_1]`` with its initial inputs
@@ -51,6 +53,7 @@ from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.task import Future
 
+from dct_msgs_py import cdr
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals, TcuCommand
@@ -228,14 +231,14 @@ class PlantNode(Node):
         from sensor_msgs.msg import JointState, Joy
 
         self._DiagnosticArray = DiagnosticArray
-        self._clock_msg = ClockMsg()
-        self._state_msg = JointState()
+        self._clock_bytes = self._state_bytes = b''
+        self._read_command = conv.TcuCommandReader()
         self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, qos.CLOCK_QOS)
         self.state_pub = self.create_publisher(JointState, topics.PLANT_STATE, qos.PLANT_STATE_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.DIAGNOSTICS_QOS)
-        self.pedals_sub = self.create_subscription(Joy, topics.PEDALS, self._on_pedals, qos.PEDALS_QOS)
+        self.pedals_sub = self.create_subscription(Joy, topics.PEDALS, self._on_pedals, qos.PEDALS_QOS, raw=True)
         self.command_sub = self.create_subscription(JointState, topics.TCU_COMMAND, self._on_command,
-                                                    qos.TCU_COMMAND_QOS)
+                                                    qos.TCU_COMMAND_QOS, raw=True)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)   # timers must not follow /clock
 
         # Step 0 -> 1 with the initial inputs: the first published time is one period, never 0.
@@ -295,14 +298,23 @@ class PlantNode(Node):
         return self._state
 
     # ------------------------------------------------------------------------------ inputs
-    def _on_pedals(self, msg):
+    def _stamp_of(self, which, topic, data):
+        """The stamp of a serialized input, or None (rejected) when it has none."""
+        try:
+            return cdr.stamp_ns(data)
+        except ValueError as error:
+            self.rejected[which] += 1
+            self.get_logger().error(f'rejected {topic}: {error}')
+            return None
+
+    def _on_pedals(self, data):
         if self._done:
             return
-        ns = conv.stamp_to_ns(msg.header.stamp)
-        if not self._accept_stamp('pedals', ns, self._wait_pedals, self._pedals_ns):
+        ns = self._stamp_of('pedals', topics.PEDALS, data)
+        if ns is None or not self._accept_stamp('pedals', ns, self._wait_pedals, self._pedals_ns):
             return
         try:
-            pedals = conv.joy_to_pedals(msg)
+            _ns, pedals = conv.pedals_from_bytes(data)
             if pedals != self.pedals:       # the last valid value needs no second check
                 self._check_inputs(conv.plant_inputs(pedals, self._effective_command()))
         except ValueError as error:
@@ -314,14 +326,14 @@ class PlantNode(Node):
         if self._wait_pedals and self._barrier_complete():
             self._step()
 
-    def _on_command(self, msg):
+    def _on_command(self, data):
         if self._done:
             return
-        ns = conv.stamp_to_ns(msg.header.stamp)
-        if not self._accept_stamp('command', ns, self._wait_command, self._command_ns):
+        ns = self._stamp_of('command', topics.TCU_COMMAND, data)
+        if ns is None or not self._accept_stamp('command', ns, self._wait_command, self._command_ns):
             return
         try:
-            command = conv.joint_state_to_tcu_command(msg)
+            _ns, command = self._read_command(data)
             if command != self.command:
                 self._check_inputs(conv.plant_inputs(self.pedals, command))
         except ValueError as error:
@@ -414,12 +426,13 @@ class PlantNode(Node):
     def _publish_step(self):
         ns = self.time_ns
         state = self._state
-        msg = conv.plant_state_to_joint_state(state, ns, self._state_msg)
-        if not self._finite(msg):
+        arrays = conv.plant_state_arrays(state)
+        if not self._finite(arrays):
             return
-        conv.set_stamp(self._clock_msg.clock, ns)
-        self.clock_pub.publish(self._clock_msg)
-        self.state_pub.publish(msg)
+        self._clock_bytes = cdr.clock_bytes(ns)
+        self._state_bytes = conv.STATE_WRITER.encode(ns, *arrays)
+        self.clock_pub.publish(self._clock_bytes)
+        self.state_pub.publish(self._state_bytes)
         self._published_wall = time.monotonic()
         self._clear_long_wait()
         if state.engine_stalled != self._stalled:
@@ -435,11 +448,12 @@ class PlantNode(Node):
         if self._end_ns is not None and ns >= self._end_ns:
             self._finish(f'end time {self.end_time_s} s reached at t = {conv.ns_to_seconds(ns):.3f} s')
 
-    def _finite(self, msg):
-        for slot in (msg.position, msg.velocity, msg.effort):
+    def _finite(self, arrays):
+        for slot in arrays:
             total = sum(slot)
             if total - total != 0.0:
-                bad = [(name, value) for name, value in zip(msg.name, slot) if not math.isfinite(value)]
+                bad = [(name, value) for name, value in zip(rows.PLANT_STATE_ROWS, slot)
+                       if not math.isfinite(value)]
                 if bad:
                     text = f'plant state is not finite at t = {conv.ns_to_seconds(self.time_ns):.3f} s: {bad}; stopping'
                     self.get_logger().fatal(text)
@@ -522,8 +536,8 @@ class PlantNode(Node):
                 self._last_resend_wall is None or now - self._last_resend_wall >= FIRST_RESEND_S):
             self._last_resend_wall = now
             self.get_logger().info(f'no complete answer to the first state after {waited:.1f} s: sending it again')
-            self.clock_pub.publish(self._clock_msg)
-            self.state_pub.publish(self._state_msg)
+            self.clock_pub.publish(self._clock_bytes)
+            self.state_pub.publish(self._state_bytes)
         if waited >= LONG_WAIT_S and not self._long_wait_warned:
             self._long_wait_warned = True
             missing = [name for name, wait, ns in (('pedals', self._wait_pedals, self._pedals_ns),

@@ -25,7 +25,10 @@ missing or duplicated, its array too short, NaN or infinite -- becomes NaN and a
 what makes it go safe (``INPUT_INVALID``: both clutches open); the node reports the problems. Rows
 the TCU does not read are not looked at.
 
-Works on any object with ``name``, ``position``, ``velocity`` and ``effort`` sequences; no rclpy.
+Works on any object with ``name``, ``position``, ``velocity`` and ``effort`` sequences, or on the
+serialized message (:meth:`StateDecoder.decode_bytes`, what the node's raw subscription gets): the sensed
+values are read straight from the bytes, and only a state that is not well formed and finite is
+deserialized and decoded as above, for the problem lines. No rclpy on the good path.
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from dct_msgs_py import cdr
+from dct_msgs_py import conversions as conv
 from dct_msgs_py import rows as R
 
 from .logic.signals import TcuInputs
@@ -86,6 +91,23 @@ class StateDecoder:
         self._names: list | None = None
         self._indices: tuple = ()
         self._name_problems: list = []
+        self._read_sensed = cdr.JointStateFields([(row, slot) for _label, row, slot in SENSED_VALUES])
+
+    def decode_bytes(self, data) -> DecodedState:
+        """Decode a serialized ``sensor_msgs/JointState``."""
+        try:
+            values = self._read_sensed(data)
+        except (KeyError, ValueError):
+            pass
+        else:
+            total = sum(values)
+            if total - total == 0.0:           # all finite: nothing to report
+                return DecodedState(list(values))
+        try:
+            msg = conv.deserialize(data, 'sensor_msgs/msg/JointState')
+        except ValueError as error:
+            return DecodedState([NAN] * _N, [f'plant state: {error}'], [BAD_LENGTH])
+        return self.decode(msg)
 
     def _index(self, names) -> None:
         where: dict = {}

@@ -47,6 +47,7 @@ import time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from dct_msgs_py import cdr
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals
@@ -231,13 +232,12 @@ class TcuNode(Node):
         from std_srvs.srv import Trigger
 
         self._DiagnosticArray = DiagnosticArray
-        self._command_msg = JointState()
         self.command_pub = self.create_publisher(JointState, topics.TCU_COMMAND, qos.TCU_COMMAND_QOS)
         self.status_pub = self.create_publisher(DiagnosticArray, topics.TCU_STATUS, qos.STATUS_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.DIAGNOSTICS_QOS)
         self.state_sub = self.create_subscription(JointState, topics.PLANT_STATE, self._on_state,
-                                                  qos.PLANT_STATE_QOS)
-        self.pedals_sub = self.create_subscription(Joy, topics.PEDALS, self._on_pedals, qos.PEDALS_QOS)
+                                                  qos.PLANT_STATE_QOS, raw=True)
+        self.pedals_sub = self.create_subscription(Joy, topics.PEDALS, self._on_pedals, qos.PEDALS_QOS, raw=True)
         self.reset_service = self.create_service(Trigger, '~/reset_faults', self._on_reset_faults)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)   # timers must not follow /clock
         self._supervision_timer = self.create_timer(SUPERVISION_PERIOD_S, self._supervise, clock=self._steady)
@@ -302,8 +302,13 @@ class TcuNode(Node):
         return response
 
     # ------------------------------------------------------------------------------ inputs
-    def _on_state(self, msg):
-        ns = conv.stamp_to_ns(msg.header.stamp)
+    def _on_state(self, data):
+        try:
+            ns = cdr.stamp_ns(data)
+        except ValueError as error:
+            self.states_rejected += 1
+            self.get_logger().error(f'rejected {topics.PLANT_STATE}: {error}')
+            return
         last = self.last_ns
         if last is not None and ns <= last:
             if ns == last:                   # the plant re-sent a state: the same answer again
@@ -325,11 +330,16 @@ class TcuNode(Node):
             self._pedals_by_ns.pop(pending[0], None)
             self._answer(pending[0], pending[1], self._pedals, self._pedals_used_ns)
         self.time_ns = ns
-        self._pending = (ns, self._decoder.decode(msg), time.monotonic())
+        self._pending = (ns, self._decoder.decode_bytes(data), time.monotonic())
         self._try_answer()
 
-    def _on_pedals(self, msg):
-        ns = conv.stamp_to_ns(msg.header.stamp)
+    def _on_pedals(self, data):
+        try:
+            ns = cdr.stamp_ns(data)
+        except ValueError as error:
+            self.pedals_rejected += 1
+            self.get_logger().error(f'rejected {topics.PEDALS}: {error}')
+            return
         if self.wait_for_pedals:
             old = self.last_ns is not None and ns <= self.last_ns   # e.g. the answer to a re-sent state
         else:
@@ -338,7 +348,7 @@ class TcuNode(Node):
             self.pedals_ignored_old += 1
             return
         try:
-            pedals = conv.joy_to_pedals(msg)
+            _ns, pedals = conv.pedals_from_bytes(data)
             for name in ('throttle', 'brake'):
                 value = getattr(pedals, name)
                 if not 0.0 <= value <= 1.0:
@@ -437,7 +447,7 @@ class TcuNode(Node):
         self._publish_status_if_changed(self.time_ns, [])
 
     def _publish_command(self, ns, out):
-        self.command_pub.publish(conv.tcu_command_to_joint_state(out, ns, self._command_msg))
+        self.command_pub.publish(conv.tcu_command_bytes(out, ns))
 
     def _after_step(self, ns):
         records = self.tcu.pop_shift_records()

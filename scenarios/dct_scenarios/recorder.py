@@ -40,7 +40,7 @@ from pathlib import Path
 from mcap.writer import CompressionType, Writer
 
 from . import message_definitions as defs
-from .raw_cdr import stamp_ns
+from dct_msgs_py.cdr import stamp_ns
 
 COMPRESSIONS = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4, 'none': CompressionType.NONE}
 DEFAULT_CHUNK_SIZE = 1024 * 1024

@@ -195,6 +195,7 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
     output = Path(output) if output is not None else None
 
     import rclpy
+    import rclpy.logging
     from rclpy.context import Context
     from rclpy.parameter import Parameter
 
@@ -207,6 +208,7 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
     from .scenario_node import ScenarioConfigurationError, ScenarioNode
 
     own_context = context is None
+    default_log_level = rclpy.logging.get_logger_level('')
     if own_context:
         os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')   # all nodes are in this process
         context = Context()
@@ -294,6 +296,8 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
                 pass
         if own_context:
             context.try_shutdown()
+            # --log-level sets the process-wide default, which outlives the context.
+            rclpy.logging.set_logger_level('', default_log_level)
 
 
 class _Waker:

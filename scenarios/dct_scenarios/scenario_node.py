@@ -6,7 +6,8 @@ time, the road grade on ``axes[2]`` (rad) at that time or at the distance travel
 :mod:`dct_scenarios.scenario` (no rclpy); this node only converts.
 
 The state is subscribed raw: the node reads the stamp, and the vehicle's distance and speed, straight
-from the bytes (:mod:`dct_scenarios.raw_cdr`) instead of deserializing 40 rows every step.
+from the bytes (:mod:`dct_msgs_py.cdr`) instead of deserializing 40 rows every step; the pedals go out
+serialized the same way.
 
 With a ``drive_cycle`` (a speed trace) the throttle and brake come from the driver model
 (:mod:`dct_scenarios.driver`) instead: the node then also reads the clutch states and pressures and the
@@ -28,10 +29,10 @@ from rclpy.node import Node
 from rclpy.task import Future
 
 from dct_msgs_py import conversions as conv
+from dct_msgs_py.cdr import JointStateFields, stamp_ns
 from dct_msgs_py import qos, rows, topics
 
 from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, run_main
-from .raw_cdr import JointStateFields, stamp_ns
 from .scenario import ScenarioError, load_scenario
 
 NODE_NAME = 'dct_scenario'
@@ -98,7 +99,6 @@ class ScenarioNode(Node):
         from sensor_msgs.msg import JointState, Joy
 
         self._DiagnosticArray = DiagnosticArray
-        self._joy = Joy()
         self.pedals_pub = self.create_publisher(Joy, topics.PEDALS, qos.PEDALS_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.DIAGNOSTICS_QOS)
         self.state_sub = self.create_subscription(JointState, topics.PLANT_STATE, self._on_state,
@@ -125,7 +125,7 @@ class ScenarioNode(Node):
         self.distance_m, self.speed_mps = distance, speed
         if speed > self.max_speed_mps:
             self.max_speed_mps = speed
-        self.pedals_pub.publish(conv.pedals_to_joy(pedals, ns, self._joy))
+        self.pedals_pub.publish(conv.pedals_bytes(pedals, ns))
         self.answered += 1
         if self._first_ns is None:
             self._first_ns = ns

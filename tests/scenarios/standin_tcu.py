@@ -15,7 +15,7 @@ from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import TcuCommand
 
-from dct_scenarios.raw_cdr import JointStateFields, stamp_ns
+from dct_msgs_py.cdr import JointStateFields, stamp_ns
 
 STATUS_EVERY_NS = 1_000_000_000
 ENGAGE_RADPS = 150.0

@@ -229,3 +229,11 @@ def test_the_same_nodes_as_separate_processes_record_the_same_bytes(tcu, short_d
     # /clock: the plant waits for state subscribers only, so a recorder whose /clock reader matched
     # late could miss the first ticks; what it has is the in-process sequence's tail.
     assert separate[topics.CLOCK] == inprocess[topics.CLOCK][len(inprocess[topics.CLOCK]) - len(separate[topics.CLOCK]):]
+
+
+def test_a_log_level_for_the_run_does_not_outlive_it(short_drive):
+    import rclpy.logging
+
+    before = rclpy.logging.get_logger_level('')
+    run_scenario(short_drive, None, tcu_factory=StandInTcu, log_level='error', plant_overrides={'end_time_s': 0.05})
+    assert rclpy.logging.get_logger_level('') == before

@@ -18,8 +18,8 @@ def node(ros_context):
 
     tcu_node = TcuNode(context=ros_context)
     published = []
-    tcu_node.command_pub.publish = lambda msg: published.append(
-        (conv.stamp_to_ns(msg.header.stamp), conv.joint_state_to_tcu_command(msg)))
+    read_command = conv.TcuCommandReader()          # the node publishes serialized commands
+    tcu_node.command_pub.publish = lambda data: published.append(read_command(data))
     tcu_node.published = published
     yield tcu_node
     tcu_node.destroy_node()
@@ -27,17 +27,18 @@ def node(ros_context):
 
 @pytest.fixture(scope='module')
 def states():
-    """Plant state messages of 1st meshed at rest, stamped 10, 20, ... ms."""
+    """Serialized plant states (what the node's raw subscription gets) of 1st meshed at rest, stamped 10,
+    20, ... ms."""
     plant = DctPlant(load_parameters(), InitialConditions(odd_gear=1))
     out = []
     for k in range(1, 6):
         plant.advance(0.01)
-        out.append(conv.plant_state_to_joint_state(plant.state(), k * PERIOD_NS))
+        out.append(conv.STATE_WRITER.encode(k * PERIOD_NS, *conv.plant_state_arrays(plant.state())))
     return out
 
 
 def _pedals(ns, **fields):
-    return conv.pedals_to_joy(Pedals(**{'selector': 'D', **fields}), ns)
+    return conv.pedals_bytes(Pedals(**{'selector': 'D', **fields}), ns)
 
 
 def test_state_and_pedals_pair_in_either_order(node, states):

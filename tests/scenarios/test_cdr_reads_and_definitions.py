@@ -5,7 +5,7 @@ import pytest
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import rows, topics
 from dct_scenarios import message_definitions as defs
-from dct_scenarios.raw_cdr import JointStateFields, stamp_ns
+from dct_msgs_py.cdr import JointStateFields, stamp_ns
 
 
 def _state_message(stamp_ns_value, speed=12.5, distance=345.25):
