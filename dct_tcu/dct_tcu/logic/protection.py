@@ -73,6 +73,7 @@ HALF = {
     Fault.CLUTCH1_OVERTEMP: 'odd', Fault.CLUTCH2_OVERTEMP: 'even',
 }
 SELF_CLEARING = frozenset({Fault.INPUT_INVALID, Fault.INPUT_STALE, Fault.CLUTCH1_OVERTEMP, Fault.CLUTCH2_OVERTEMP})
+INPUT_FAULTS = (Fault.INPUT_INVALID, Fault.INPUT_STALE)
 
 
 def slip_fault(clutch: int) -> Fault:
@@ -124,7 +125,7 @@ class FaultManager:
 
     @property
     def limp_home(self) -> str:
-        return limp_home_mode(self.active)
+        return limp_home_mode(self.active) if self.active else 'none'     # read every step; rarely a fault
 
     def most_severe(self) -> Fault | None:
         if not self.active:
@@ -145,8 +146,8 @@ class InputMonitor:
     def check(self, inputs, faults: FaultManager) -> str:
         """'ok', 'repeat' (same sample again), or 'bad'; sets / clears INPUT_INVALID and INPUT_STALE."""
         cal = self.cal
-        problems = inputs.problems()
-        time_ok = not any(p.startswith('time_s') for p in problems)
+        problems = [] if inputs.is_valid() else inputs.problems()
+        time_ok = not problems or not any(p.startswith('time_s') for p in problems)
         now = inputs.time_s if time_ok else None
         if not problems and self.last_time is not None and now == self.last_time:
             return 'repeat'
@@ -157,7 +158,8 @@ class InputMonitor:
             elif now - self.last_time > cal.stale_timeout_s + 1e-9:
                 stale = f'no sample for {now - self.last_time:.3f} s (> {cal.stale_timeout_s} s)'
         pedals_time = inputs.pedals_time_s
-        if now is not None and pedals_time is not None and not any(p.startswith('pedals') for p in problems):
+        if (now is not None and pedals_time is not None
+                and (not problems or not any(p.startswith('pedals') for p in problems))):
             if now - pedals_time > cal.stale_timeout_s + 1e-9:
                 stale = stale or f'pedal sample {now - pedals_time:.3f} s old (> {cal.stale_timeout_s} s)'
         stamp = now if now is not None else (self.last_time or 0.0)
@@ -165,7 +167,7 @@ class InputMonitor:
             faults.set(Fault.INPUT_INVALID, stamp, '; '.join(problems))
         if stale:
             faults.set(Fault.INPUT_STALE, stamp, stale)
-        self.problems = problems + ([stale] if stale else [])
+        self.problems = problems + [stale] if stale else problems
         if now is not None and (self.last_time is None or now > self.last_time):
             self.last_time = now
         if problems or stale:
@@ -173,7 +175,7 @@ class InputMonitor:
             return 'bad'
         if self.good_since is None:
             self.good_since = now
-        held = [f for f in (Fault.INPUT_INVALID, Fault.INPUT_STALE) if f in faults.active]
+        held = [f for f in INPUT_FAULTS if f in faults.active] if faults.active else None
         if held:
             if now - self.good_since >= cal.recovery_time_s - 1e-9:
                 for f in held:

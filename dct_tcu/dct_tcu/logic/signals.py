@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from operator import attrgetter
+from typing import Callable
 
 from .gears import engaged_gears
 
@@ -65,39 +67,73 @@ class TcuInputs:
 
     def problems(self) -> list[str]:
         """Fields that are not finite numbers or out of their range, as 'field: value' strings."""
-        bad = []
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name == 'selector':
-                if value not in SELECTOR_POSITIONS:
-                    bad.append(f'selector: {value!r} is not one of {SELECTOR_POSITIONS}')
-            elif f.name in ('paddle_up', 'paddle_down'):
-                if not isinstance(value, (bool, int)):
-                    bad.append(f'{f.name}: {value!r} is not a bool')
-            elif f.name == 'sleeve_positions':
-                if len(value) != 4 or not all(_finite(v) and -1.5 <= v <= 1.5 for v in value):
-                    bad.append(f'sleeve_positions: {value!r} is not four finite positions in [-1, 1]')
-            elif f.name == 'pedals_time_s':
-                if value is not None and not _finite(value):
-                    bad.append(f'pedals_time_s: {value!r} is not finite')
-            elif not _finite(value):
-                bad.append(f'{f.name}: {value!r} is not a finite number')
-        for name in ('throttle', 'brake'):
-            value = getattr(self, name)
-            if _finite(value) and not 0.0 <= value <= 1.0:
-                bad.append(f'{name}: {value!r} is outside [0, 1]')
-        for name in ('clutch1_pressure_pa', 'clutch2_pressure_pa'):
-            value = getattr(self, name)
-            if _finite(value) and value < -1e5:
-                bad.append(f'{name}: {value!r} is negative')
-        return bad
+        return [rule.message.format(name=name, value=value) for name, rule in _CHECKS
+                if not rule.ok(value := getattr(self, name))]
+
+    def is_valid(self) -> bool:
+        """True exactly when ``problems()`` is empty; cheap, no message is built (the TCU's per-step check)."""
+        for values, all_ok in _SCREEN:
+            if not all_ok(values(self)):
+                return False
+        return True
 
 
 def _finite(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-@dataclass
+def _all_finite(values) -> bool:
+    """``_finite`` of every value. Plain floats (what the decoders produce) are checked by one sum: a sum
+    of floats is finite only if every term is (inf and nan propagate); an overflowing sum, another type or
+    a bad value falls back to the value-by-value test."""
+    if _PLAIN_FLOAT.issuperset(map(type, values)) and math.isfinite(sum(values)):
+        return True
+    return all(map(_finite, values))
+
+
+_PLAIN_FLOAT = frozenset({float})
+
+
+def _sleeve_positions_ok(value) -> bool:
+    return len(value) == 4 and _all_finite(value) and -1.5 <= min(value) and max(value) <= 1.5
+
+
+@dataclass(frozen=True)
+class _Rule:
+    """One validity rule: what a good value is, and the message of a bad one (str.format: name, value)."""
+
+    ok: Callable[[object], bool]
+    message: str
+
+
+_NUMBER = _Rule(_finite, '{name}: {value!r} is not a finite number')
+_FIELD_RULES = {
+    'selector': _Rule(lambda value: value in SELECTOR_POSITIONS,
+                      'selector: {value!r} is not one of ' + str(SELECTOR_POSITIONS)),
+    'paddle_up': _Rule(lambda value: isinstance(value, (bool, int)), '{name}: {value!r} is not a bool'),
+    'sleeve_positions': _Rule(_sleeve_positions_ok,
+                              'sleeve_positions: {value!r} is not four finite positions in [-1, 1]'),
+    'pedals_time_s': _Rule(lambda value: value is None or _finite(value), 'pedals_time_s: {value!r} is not finite'),
+}
+_FIELD_RULES['paddle_down'] = _FIELD_RULES['paddle_up']
+# Ranges are checked only on finite numbers (a non-number is reported once, by its field's rule).
+_UNIT_RANGE = _Rule(lambda value: not _finite(value) or 0.0 <= value <= 1.0, '{name}: {value!r} is outside [0, 1]')
+_PRESSURE_FLOOR = _Rule(lambda value: not _finite(value) or value >= -1e5, '{name}: {value!r} is negative')
+
+# (field, rule) in the order ``problems()`` reports them: every field by its kind, then the ranges.
+_CHECKS = tuple((f.name, _FIELD_RULES.get(f.name, _NUMBER)) for f in fields(TcuInputs)) + (
+    ('throttle', _UNIT_RANGE), ('brake', _UNIT_RANGE),
+    ('clutch1_pressure_pa', _PRESSURE_FLOOR), ('clutch2_pressure_pa', _PRESSURE_FLOOR))
+
+
+# ``is_valid``'s plan: the number fields read at once (one attrgetter, a tuple) and checked by one sum, the
+# other checks one by one. It is made from ``_CHECKS``, so a rule has one definition.
+_NUMBER_FIELDS = tuple(name for name, rule in _CHECKS if rule is _NUMBER)
+_SCREEN = ((attrgetter(*_NUMBER_FIELDS), _all_finite),) + tuple(
+    (attrgetter(name), rule.ok) for name, rule in _CHECKS if rule is not _NUMBER)
+
+
+@dataclass(slots=True)
 class TcuOutput:
     """The TCU's command of one step (fields as ``dct_msgs_py`` ``TcuCommand`` and the plant's inputs)."""
 
@@ -106,6 +142,11 @@ class TcuOutput:
     odd_gear_target: int = 0                   # 0, 1, 3, 5
     even_gear_target: int = 0                  # 0, 2, 4, 6, -1 (reverse)
     torque_reduction_nm: float = 0.0           # engine torque reduction request to the ECU (N m, >= 0)
+
+    def copy(self) -> 'TcuOutput':
+        """A new command with the same fields (the Tcu hands out copies of the command it keeps)."""
+        return TcuOutput(self.clutch1_pressure_pa, self.clutch2_pressure_pa, self.odd_gear_target,
+                         self.even_gear_target, self.torque_reduction_nm)
 
 
 OUTPUT_FIELDS = tuple(f.name for f in fields(TcuOutput))

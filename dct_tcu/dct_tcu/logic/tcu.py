@@ -29,7 +29,7 @@ from pathlib import Path
 from .calibration import MODES, Calibration, CalibrationError, load_calibration
 from .clutch_model import ClutchModel
 from .decision import decide
-from .gears import NEUTRAL, REVERSE, TOP_GEAR, GearRatios, clutch_of, other_shaft, shaft_of
+from .gears import NEUTRAL, REVERSE, TOP_GEAR, GearRatios, clutch_of, engaged_gears, other_shaft, shaft_of
 from .launch import EngageControl, EngageSignals, LaunchRecord
 from .manual_mode import ManualSelection
 from .pressure_profiles import LaunchProfile, ShiftProfile
@@ -38,12 +38,12 @@ from .protection import (ClutchThermal, Fault, FaultManager, InputMonitor, Plaus
 from .shift_control import ClutchToClutchShift, ShiftSignals
 from .shift_record import ShiftRecord
 from .shift_schedule import AutoSelection, GearRequest, ShiftSchedule
-from .signals import TcuInputs, TcuOutput
+from .signals import SELECTOR_POSITIONS, TcuInputs, TcuOutput
 
 NEUTRAL_STATE, ENGAGE, DRIVE, SHIFT, SAFE = 'neutral', 'engage', 'drive', 'shift', 'safe'
 
 
-@dataclass
+@dataclass(slots=True)
 class TcuStatus:
     """What ``/dct/tcu/status`` carries (keys mode, selector, gear, target_gear, shift_phase, fault)."""
 
@@ -154,19 +154,24 @@ class Tcu:
 
     # --------------------------------------------------------------------------------- status
     def status(self) -> TcuStatus:
-        severe = self.faults.most_severe()
+        faults = self.faults
+        if faults.active:
+            severe = faults.most_severe().name
+            fault_names = tuple(f.name for f in sorted(faults.active))
+        else:                          # the usual case, read every step by the node
+            severe, fault_names = 'none', ()
         shift = self.shift
+        thermal1, thermal2 = self.thermal[1], self.thermal[2]
         manual = self.mode == 'manual' or self._selector == 'M'
         return TcuStatus(
             time_s=self._time, mode='manual' if manual else self.mode, selector=self._selector, state=self.state,
             engage_state=self.engage.state if (self.state == ENGAGE and self.engage) else '',
             gear=self.gear, target_gear=shift.to_gear if shift else self.gear,
             shift_phase=shift.phase if shift else 'none', shift_kind=shift.kind if shift else '',
-            fault=severe.name if severe is not None else 'none',
-            faults=tuple(f.name for f in sorted(self.faults.active)), limp_home=self.faults.limp_home,
+            fault=severe, faults=fault_names, limp_home=faults.limp_home,
             odd_gear_target=self.odd_target, even_gear_target=self.even_target,
-            clutch1_temperature_c=self.thermal[1].temperature_c, clutch2_temperature_c=self.thermal[2].temperature_c,
-            clutch1_thermal=self.thermal[1].state, clutch2_thermal=self.thermal[2].state,
+            clutch1_temperature_c=thermal1.temperature_c, clutch2_temperature_c=thermal2.temperature_c,
+            clutch1_thermal=thermal1.state, clutch2_thermal=thermal2.state,
             kickdown=self.auto.kickdown_latched, last_refusal=self.manual.last_refusal,
             upshift_profile=self.upshift_profile.name, launch_profile=self.launch_profile.name,
             input_problems=tuple(self.monitor.problems))
@@ -181,8 +186,9 @@ class Tcu:
     def step(self, inputs: TcuInputs) -> TcuOutput:
         verdict = self.monitor.check(inputs, self.faults)
         if verdict == 'repeat':
-            return TcuOutput(**vars(self._last_output))
-        self._selector = inputs.selector if inputs.selector in ('P', 'R', 'N', 'D', 'M') else self._selector
+            return self._last_output.copy()
+        if inputs.selector in SELECTOR_POSITIONS:
+            self._selector = inputs.selector
         if verdict == 'bad':
             return self._safe(inputs)
         now = inputs.time_s
@@ -196,9 +202,10 @@ class Tcu:
         speed = self.ratios.vehicle_speed(inputs.output_speed_radps)
         self.auto.observe_throttle(now, inputs.throttle)
         up_edge, down_edge = self.manual.edges(inputs.paddle_up, inputs.paddle_down)
-        self._protect(inputs, dt)
+        odd_meshed, even_meshed = engaged_gears(inputs.sleeve_positions)
+        self._protect(inputs, dt, odd_meshed, even_meshed)
         limp = self.faults.limp_home
-        ctx = _Context(inputs, dt, demand, speed, up_edge, down_edge, limp)
+        ctx = _Context(inputs, dt, demand, speed, up_edge, down_edge, limp, odd_meshed, even_meshed)
 
         p1, p2, reduction = self._run_state(ctx)
         if limp == 'odd':          # the failed half: clutch open, sleeves to neutral
@@ -206,7 +213,22 @@ class Tcu:
         elif limp == 'even':
             p1, self.odd_target = 0.0, NEUTRAL
 
-        # Protections on the command.
+        # Protections on the command (both clutches 'normal', the usual case, leave it as it is).
+        if self.thermal[1].state != 'normal' or self.thermal[2].state != 'normal':
+            p1, p2, reduction = self._thermal_limits(inputs, p1, p2, reduction, demand)
+        if self.state == SHIFT and inputs.engine_speed_radps > cal.protection.overrev_radps:
+            reduction = max(reduction, demand)
+        p_max = self.model.max_pressure_pa
+        out = TcuOutput(clutch1_pressure_pa=min(max(p1, 0.0), p_max), clutch2_pressure_pa=min(max(p2, 0.0), p_max),
+                        odd_gear_target=self.odd_target, even_gear_target=self.even_target,
+                        torque_reduction_nm=min(max(reduction, 0.0), 2000.0))
+        self._last_output = out
+        return out.copy()
+
+    def _thermal_limits(self, inputs: TcuInputs, p1: float, p2: float, reduction: float,
+                        demand: float) -> tuple[float, float, float]:
+        """An over-temperature clutch is opened; a derated clutch that slips limits the engine torque."""
+        cal = self.calibration.main
         for clutch in (1, 2):
             thermal = self.thermal[clutch]
             slip = inputs.engine_speed_radps - inputs.shaft_speed('odd' if clutch == 1 else 'even')
@@ -217,48 +239,57 @@ class Tcu:
                     p2 = 0.0
             elif thermal.state == 'derate' and abs(slip) > cal.shift.lock_slip_radps:
                 reduction = max(reduction, demand - cal.thermal.derate_engine_torque_nm)
-        if self.state == SHIFT and inputs.engine_speed_radps > cal.protection.overrev_radps:
-            reduction = max(reduction, demand)
-        p_max = self.model.max_pressure_pa
-        out = TcuOutput(clutch1_pressure_pa=min(max(p1, 0.0), p_max), clutch2_pressure_pa=min(max(p2, 0.0), p_max),
-                        odd_gear_target=self.odd_target, even_gear_target=self.even_target,
-                        torque_reduction_nm=min(max(reduction, 0.0), 2000.0))
-        self._last_output = out
-        return TcuOutput(**vars(out))
+        return p1, p2, reduction
 
     # ----------------------------------------------------------------------------- protection
-    def _protect(self, inputs: TcuInputs, dt: float) -> None:
-        m = self.calibration.main
+    # A latched fault's check keeps firing every step: its text is built only when the fault is new.
+    def _protect(self, inputs: TcuInputs, dt: float, odd_meshed: int, even_meshed: int) -> None:
         now = inputs.time_s
-        faults = self.faults
+        engine = inputs.engine_speed_radps
+        odd_speed, even_speed = inputs.odd_shaft_speed_radps, inputs.even_shaft_speed_radps
         last = self._last_output
-        for clutch, shaft in ((1, 'odd'), (2, 'even')):
-            slip = inputs.engine_speed_radps - inputs.shaft_speed(shaft)
-            thermal = self.thermal[clutch]
-            state = thermal.update(dt, inputs.applied_pressure(clutch), slip, m.shift.lock_slip_radps)
-            overtemp = Fault.CLUTCH1_OVERTEMP if clutch == 1 else Fault.CLUTCH2_OVERTEMP
-            if state == 'open':
+        self._protect_clutch(1, engine - odd_speed, inputs.clutch1_pressure_pa, last.clutch1_pressure_pa, dt, now)
+        self._protect_clutch(2, engine - even_speed, inputs.clutch2_pressure_pa, last.clutch2_pressure_pa, dt, now)
+        self._check_ratio('odd', odd_meshed, odd_speed, inputs.output_speed_radps, now)
+        self._check_ratio('even', even_meshed, even_speed, inputs.output_speed_radps, now)
+        holding = clutch_of(self.gear) if self.state == DRIVE and self.gear != NEUTRAL else 0
+        self._check_lock(1, 'odd', engine, odd_speed, holding == 1, now)
+        self._check_lock(2, 'even', engine, even_speed, holding == 2, now)
+
+    def _protect_clutch(self, clutch: int, slip: float, applied: float, commanded: float, dt: float,
+                        now: float) -> None:
+        """Temperature estimate (OVERTEMP set / cleared) and pressure sensor against the last command."""
+        faults = self.faults
+        thermal = self.thermal[clutch]
+        state = thermal.update(dt, applied, slip, self.calibration.main.shift.lock_slip_radps)
+        overtemp = Fault.CLUTCH1_OVERTEMP if clutch == 1 else Fault.CLUTCH2_OVERTEMP
+        if state == 'open':
+            if overtemp not in faults.active:
                 faults.set(overtemp, now, f'clutch{clutch} estimate {thermal.temperature_c:.0f} degC')
-            elif state == 'normal':
-                faults.clear(overtemp)
-            commanded = last.clutch1_pressure_pa if clutch == 1 else last.clutch2_pressure_pa
-            if self.plausibility.pressure_follow(clutch, commanded, inputs.applied_pressure(clutch), now):
-                faults.set(pressure_fault(clutch), now,
-                           f'clutch{clutch} pressure {inputs.applied_pressure(clutch):.0f} Pa for {commanded:.0f} Pa')
-        meshed = {'odd': inputs.odd_gear_engaged, 'even': inputs.even_gear_engaged}
-        for shaft in ('odd', 'even'):
-            gear = meshed[shaft]
-            expected = self.ratios.shaft_speed(gear, inputs.output_speed_radps) if gear else None
-            if self.plausibility.shaft_ratio(shaft, inputs.shaft_speed(shaft), expected, now):
-                faults.set(ratio_fault(shaft), now, f'{shaft} shaft {inputs.shaft_speed(shaft):.1f} rad/s, '
-                                                    f'gear {gear} expects {expected:.1f} rad/s')
-        for clutch in (1, 2):
-            shaft = 'odd' if clutch == 1 else 'even'
-            holding = self.state == DRIVE and self.gear != NEUTRAL and clutch_of(self.gear) == clutch
-            if self.plausibility.clutch_lock(clutch, inputs.engine_speed_radps, inputs.shaft_speed(shaft), holding,
-                                             now):
-                faults.set(slip_fault(clutch), now, f'engine {inputs.engine_speed_radps:.1f} rad/s, '
-                                                    f'{shaft} shaft {inputs.shaft_speed(shaft):.1f} rad/s')
+        elif state == 'normal':
+            faults.clear(overtemp)
+        if self.plausibility.pressure_follow(clutch, commanded, applied, now):
+            fault = pressure_fault(clutch)
+            if fault not in faults.active:
+                faults.set(fault, now, f'clutch{clutch} pressure {applied:.0f} Pa for {commanded:.0f} Pa')
+
+    def _check_ratio(self, shaft: str, gear: int, shaft_speed: float, output_speed: float, now: float) -> None:
+        """The shaft's speed against its meshed gear x output speed."""
+        expected = self.ratios.shaft_speed(gear, output_speed) if gear else None
+        if self.plausibility.shaft_ratio(shaft, shaft_speed, expected, now):
+            fault = ratio_fault(shaft)
+            if fault not in self.faults.active:
+                self.faults.set(fault, now, f'{shaft} shaft {shaft_speed:.1f} rad/s, '
+                                            f'gear {gear} expects {expected:.1f} rad/s')
+
+    def _check_lock(self, clutch: int, shaft: str, engine_speed: float, shaft_speed: float, holding: bool,
+                    now: float) -> None:
+        """A clutch that should hold its gear: engine and shaft speeds within the tolerance."""
+        if self.plausibility.clutch_lock(clutch, engine_speed, shaft_speed, holding, now):
+            fault = slip_fault(clutch)
+            if fault not in self.faults.active:
+                self.faults.set(fault, now, f'engine {engine_speed:.1f} rad/s, '
+                                            f'{shaft} shaft {shaft_speed:.1f} rad/s')
 
     def _safe(self, inputs: TcuInputs) -> TcuOutput:
         """Invalid or stale inputs: open both clutches, keep the sleeves where they are."""
@@ -272,7 +303,7 @@ class Tcu:
             self._time = self.monitor.last_time
         out = TcuOutput(odd_gear_target=self.odd_target, even_gear_target=self.even_target)
         self._last_output = out
-        return TcuOutput(**vars(out))
+        return out.copy()
 
     def _shift_signals_minimal(self, inputs: TcuInputs) -> ShiftSignals:
         return ShiftSignals(time_s=self._time, dt=0.0, engine_speed_radps=0.0, engine_torque_nm=0.0,
@@ -418,7 +449,7 @@ class Tcu:
         inputs = ctx.inputs
         engage = self.engage
         shaft = shaft_of(self.gear)
-        meshed = (inputs.odd_gear_engaged if shaft == 'odd' else inputs.even_gear_engaged) == self.gear
+        meshed = (ctx.odd_meshed if shaft == 'odd' else ctx.even_meshed) == self.gear
         sig = EngageSignals(time_s=inputs.time_s, dt=ctx.dt, engine_speed_radps=inputs.engine_speed_radps,
                             shaft_speed_radps=inputs.shaft_speed(shaft), demand_torque_nm=ctx.demand,
                             throttle=inputs.throttle, brake=inputs.brake, speed_mps=abs(ctx.speed),
@@ -492,7 +523,7 @@ class Tcu:
         to_gear = target if target is not None else (shift.to_gear if shift else self.gear)
         off_shaft = shaft_of(from_gear) if from_gear else 'odd'
         on_shaft = shaft_of(to_gear) if to_gear else 'even'
-        meshed = (inputs.odd_gear_engaged if on_shaft == 'odd' else inputs.even_gear_engaged) == to_gear
+        meshed = (ctx.odd_meshed if on_shaft == 'odd' else ctx.even_meshed) == to_gear
         wanted = to_gear
         if shift is not None and not shift.done:
             wanted = self._still_wanted(ctx, from_gear, to_gear, shift.record.trigger)
@@ -597,8 +628,10 @@ class Tcu:
         return self._step_engage(ctx)
 
 
-@dataclass
+@dataclass(slots=True)
 class _Context:
+    """What the drive states of one step read besides the Tcu's own state."""
+
     inputs: TcuInputs
     dt: float
     demand: float
@@ -606,3 +639,5 @@ class _Context:
     up_edge: bool
     down_edge: bool
     limp: str
+    odd_meshed: int          # gear meshed on each shaft per the sleeve sensors (0 none), read once a step
+    even_meshed: int
