@@ -26,6 +26,7 @@ setup(
             'dct-sim = dct_scenarios.cli:main',
             'scenario_node = dct_scenarios.scenario_node:main',
             'recorder_node = dct_scenarios.recorder_node:main',
+            'replay_node = dct_scenarios.replay_node:main',
         ],
     },
 )

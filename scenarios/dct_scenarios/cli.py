@@ -11,6 +11,10 @@ defaults set here keep all DDS traffic inside the process:
 They are set with ``os.environ.setdefault`` when this module is imported, before
 anything imports rclpy; a value already exported by the caller is kept.
 
+``replay`` is the exception: other processes (Foxglove bridge, a TCU under
+development) are to see what it publishes, so it runs with discovery ``LOCALHOST``
+unless the caller exported a range (:func:`replay_discovery_range`).
+
 The work itself lives in :mod:`dct_scenarios.plant_drive` (``demo``, ``bench``),
 :mod:`dct_scenarios.scenario` (``list``), :mod:`dct_scenarios.runner` (``run``),
 :mod:`dct_scenarios.resimulation` (``resim``) and :mod:`dct_scenarios.analysis` (``analyze``, ``export``,
@@ -61,7 +65,13 @@ def set_ros_env_defaults(environ=None):
 
 
 # Before any import of rclpy, in this process or in a module imported later.
+CALLER_DISCOVERY_RANGE = os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE')
 set_ros_env_defaults()
+
+
+def replay_discovery_range(caller_value):
+    """The discovery range of ``dct-sim replay``: the caller's own, else LOCALHOST (this machine only)."""
+    return caller_value or 'LOCALHOST'
 
 import argparse  # noqa: E402
 import importlib  # noqa: E402
@@ -369,6 +379,46 @@ def _cmd_resim(args):
     return 0
 
 
+def _replay_rate(text):
+    """``--rate``: a number >= 0, or ``max`` (= 0, unpaced: as fast as the file is read)."""
+    if text.strip().lower() == 'max':
+        return 0.0
+    try:
+        rate = float(text)
+    except ValueError:
+        rate = float('nan')
+    if not 0.0 <= rate < float('inf'):
+        raise argparse.ArgumentTypeError(f"value {text!r} is not a number >= 0 or 'max'")
+    return rate
+
+
+def _cmd_replay(args):
+    from dct_scenarios.analysis.reader import RecordingError
+    from dct_scenarios.replay_node import ReplayConfigurationError, replay_recording
+
+    if not Path(args.file).is_file():
+        print(f'dct-sim replay: {args.file}: no such file', file=sys.stderr)
+        return 2
+    previous = os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE')
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = replay_discovery_range(CALLER_DISCOVERY_RANGE)
+    try:
+        tally = replay_recording(
+            args.file, rate=args.rate, topics_wanted=args.topics, start_offset_s=args.start_offset,
+            loop=args.loop, clock=args.clock, wait_for_subscribers=args.wait_for_subscribers,
+            progress=None if args.quiet else lambda t: print(t.progress_line(), file=sys.stderr, flush=True),
+            log_level='info' if args.verbose else 'warn')
+    except (ReplayConfigurationError, RecordingError) as error:
+        print(f'dct-sim replay: {error}', file=sys.stderr)
+        return 1
+    finally:
+        if previous is None:
+            os.environ.pop('ROS_AUTOMATIC_DISCOVERY_RANGE', None)
+        else:
+            os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = previous
+    print('\n'.join(tally.lines(args.file, args.rate)))
+    return 130 if tally.interrupted else 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='dct-sim',
@@ -475,6 +525,28 @@ def build_parser():
     resim.add_argument('--quiet', action='store_true', help='no progress line')
     resim.add_argument('--verbose', action='store_true', help="show the nodes' ROS log messages (INFO and up)")
     resim.set_defaults(func=_cmd_resim)
+
+    replay = sub.add_parser(
+        'replay', help='publish a recording again, paced by its simulated time (as ros2 bag play)',
+        description='Publish the recorded topics of an MCAP file again with /clock, for Foxglove, another '
+                    'tool or a TCU under development (discovery LOCALHOST unless ROS_AUTOMATIC_DISCOVERY_RANGE '
+                    'is exported). Exit codes: 0 done, 1 not a replayable recording, 2 no such file, '
+                    '130 interrupted.')
+    replay.add_argument('file', metavar='FILE.mcap')
+    replay.add_argument('--rate', type=_replay_rate, default=1.0, metavar='X',
+                        help="simulated seconds per wall second (default 1); 0 or 'max': unpaced, as fast as "
+                             'the file is read')
+    replay.add_argument('--topics', nargs='+', metavar='T', help='replay only these topics (default all)')
+    replay.add_argument('--start-offset', type=float, default=0.0, metavar='S',
+                        help='skip the first S seconds of simulated time')
+    replay.add_argument('--loop', action='store_true', help='start again after the end, until Ctrl-C')
+    replay.add_argument('--clock', action=argparse.BooleanOptionalAction, default=True,
+                        help='publish /clock (the recorded one, or one made from the stamps); default on')
+    replay.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
+                        help='start once every replayed topic has N matched subscriptions (default 0)')
+    replay.add_argument('--quiet', action='store_true', help='no progress line')
+    replay.add_argument('--verbose', action='store_true', help="show the node's ROS log messages (INFO and up)")
+    replay.set_defaults(func=_cmd_replay)
     return parser
 
 
