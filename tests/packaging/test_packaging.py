@@ -175,7 +175,12 @@ NODES = [
 ]
 
 
-@pytest.mark.parametrize('package, executable', [(n[0], n[1]) for n in NODES])
+# Executables that need more than parameters to start (replay_node: a recording; started in
+# tests/scenarios/test_replay.py), only looked up here.
+LOOKED_UP_ONLY = [('dct_scenarios', 'replay_node')]
+
+
+@pytest.mark.parametrize('package, executable', [(n[0], n[1]) for n in NODES] + LOOKED_UP_ONLY)
 def test_node_executables_resolve_through_the_ament_index(colcon_install, sourced_env, monkeypatch,
                                                          package, executable):
     assert str(colcon_install / package) in sourced_env['AMENT_PREFIX_PATH'].split(':')
