@@ -96,8 +96,6 @@ def parse_offered_qos_profiles(text: str, topic: str = '?', path='?') -> Recorde
         offers = yaml.safe_load(text) if text and text.strip() else []
     except yaml.YAMLError as error:
         raise RecordingError(f'{path}: channel {topic}: offered_qos_profiles is not YAML ({error})') from None
-    if offers is None:
-        offers = []
     if not isinstance(offers, list) or not all(isinstance(o, dict) for o in offers):
         raise RecordingError(f'{path}: channel {topic}: offered_qos_profiles {text[:80]!r} is not a list of '
                              'QoS profiles')
@@ -132,7 +130,7 @@ class ReplaySource:
     topics: dict                      # topic -> RecordedTopic, in channel order
     truncated: bool = False
     warnings: list = field(default_factory=list)
-    _has_index: bool = True
+    indexed: bool = True               # a summary with chunk indexes: read in log-time order
 
     def messages(self, wanted):
         """``(topic, data, log_time_ns)`` of the topics in ``wanted``, in log-time order (file order for a
@@ -142,7 +140,7 @@ class ReplaySource:
 
         wanted = set(wanted)
         with open(self.path, 'rb') as stream:
-            if self._has_index:
+            if self.indexed:
                 reader = SeekingReader(stream, validate_crcs=True)
                 iterator = reader.iter_messages(topics=sorted(wanted), log_time_order=True)
             else:
@@ -242,7 +240,7 @@ def open_recording(path) -> ReplaySource:
                              f'{ROS_SCHEMA_ENCODING!r} schema) to replay; channels: {", ".join(skipped) or "none"}'
                              + ('' if complete else ' (the file is truncated before its first complete chunk)'))
     source = ReplaySource(path=path, topics=found, truncated=not complete,
-                          _has_index=summary is not None and bool(summary.chunk_indexes))
+                          indexed=summary is not None and bool(summary.chunk_indexes))
     if skipped:
         source.warnings.append(f'{path}: not replayed (not ROS 2 CDR): {", ".join(skipped)}')
     if not complete:
