@@ -291,8 +291,6 @@ class ReplaySchedule:
         self.loop = loop
         self._stamped = {t: available[t].stamped for t in chosen}
         self._by_log_time = not any(self._stamped.values())
-        counts = [available[t].message_count for t in chosen]
-        self.message_count = None if None in counts else sum(counts)    # one pass, recorded messages only
 
     def _one_pass(self):
         """(topic, data, sim time) of one pass from the start offset on; sim time never goes backwards and

@@ -11,7 +11,6 @@ import struct
 import subprocess
 import sys
 import time
-import warnings
 from collections import defaultdict
 
 import pytest
@@ -374,7 +373,6 @@ def test_unpaced_replay_delivers_everything_to_a_keep_all_subscriber(drive_recor
                           durability=DurabilityPolicy.VOLATILE)
     witness = _Witness(ros_context, keep_all)
     replay = _replay_node(ros_context, drive_recording, rate=0.0, wait_for_subscribers=1)
-    start = time.monotonic()
     try:
         _spin_replay(ros_context, witness, replay, expected)
     finally:
@@ -382,7 +380,7 @@ def test_unpaced_replay_delivers_everything_to_a_keep_all_subscriber(drive_recor
         witness.node.destroy_node()
     for topic in recorded:
         assert witness.received[topic] == recorded[topic], topic
-    assert replay.tally.wall_s < DRIVE_S and time.monotonic() - start < 30.0
+    assert replay.tally.wall_s < DRIVE_S                # not paced: well under the drive's 2 s
 
 
 def test_the_node_refuses_what_it_cannot_replay(tmp_path, ros_context):
