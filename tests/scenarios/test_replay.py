@@ -273,19 +273,26 @@ def test_not_mcap_foreign_profile_and_no_ros_channel_are_refused_by_name(tmp_pat
         open_recording(write('json.mcap', 'ros2', 'json'))
 
 
-def test_a_truncated_recording_is_replayed_up_to_its_last_complete_chunk(drive_recording, tmp_path):
-    _summary, _header, records = read_with_mcap(drive_recording)
-    small_chunks = McapRecorder(tmp_path / 'small_chunks.mcap', chunk_size=4096)   # the drive in 4 kB chunks
+def _cut(recording, tmp_path, fraction):
+    """The first ``fraction`` of ``recording`` rewritten in 4 kB chunks (a recorder killed mid-run)."""
+    _summary, _header, records = read_with_mcap(recording)
+    small_chunks = McapRecorder(tmp_path / 'small_chunks.mcap', chunk_size=4096)
     channels = {}
-    for _schema, channel, message in records:
+    for schema, channel, message in records:
         if channel.topic not in channels:
-            channels[channel.topic] = small_chunks.add_channel(channel.topic, _schema.name,
+            channels[channel.topic] = small_chunks.add_channel(channel.topic, schema.name,
                                                                channel.metadata['offered_qos_profiles'])
         small_chunks.write(channels[channel.topic], message.data, message.log_time)
     small_chunks.close()
     data = small_chunks.path.read_bytes()
-    cut = tmp_path / 'cut.mcap'
-    cut.write_bytes(data[:int(len(data) * 0.6)])
+    cut = tmp_path / f'cut_{fraction}.mcap'
+    cut.write_bytes(data[:int(len(data) * fraction)])
+    return cut
+
+
+def test_a_truncated_recording_is_replayed_up_to_its_last_complete_chunk(drive_recording, tmp_path):
+    cut = _cut(drive_recording, tmp_path, 0.6)
+    data = cut.read_bytes()
     (tmp_path / 'stub.mcap').write_bytes(data[:200])
     with pytest.raises(RecordingError, match='truncated before its first complete chunk'):
         open_recording(tmp_path / 'stub.mcap')
@@ -315,6 +322,14 @@ def test_cli_errors_name_the_problem(tmp_path, capsys):
     with pytest.raises(SystemExit):
         cli.main(['replay', str(ok), '--rate', '-2'])
     assert "not a number >= 0 or 'max'" in capsys.readouterr().err
+
+
+def test_cli_replays_a_truncated_file_with_a_warning(drive_recording, tmp_path, capfd):
+    cut = _cut(drive_recording, tmp_path, 0.5)
+    assert cli.main(['replay', str(cut), '--rate', 'max', '--quiet']) == 0
+    captured = capfd.readouterr()
+    assert 'truncated (no DataEnd record)' in captured.err
+    assert 'unpaced' in captured.out and f'{topics.PLANT_STATE} ' in captured.out
 
 
 def test_replay_runs_with_localhost_discovery_unless_the_caller_chose_a_range():
