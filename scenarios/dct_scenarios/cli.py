@@ -392,6 +392,16 @@ def _replay_rate(text):
     return rate
 
 
+def _non_negative_seconds(text):
+    try:
+        value = float(text)
+    except ValueError:
+        value = float('nan')
+    if not 0.0 <= value < float('inf'):
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number of seconds >= 0')
+    return value
+
+
 def _cmd_replay(args):
     from dct_scenarios.analysis.reader import RecordingError
     from dct_scenarios.replay_node import ReplayConfigurationError, replay_recording
@@ -537,12 +547,12 @@ def build_parser():
                         help="simulated seconds per wall second (default 1); 0 or 'max': unpaced, as fast as "
                              'the file is read')
     replay.add_argument('--topics', nargs='+', metavar='T', help='replay only these topics (default all)')
-    replay.add_argument('--start-offset', type=float, default=0.0, metavar='S',
+    replay.add_argument('--start-offset', type=_non_negative_seconds, default=0.0, metavar='S',
                         help='skip the first S seconds of simulated time')
     replay.add_argument('--loop', action='store_true', help='start again after the end, until Ctrl-C')
     replay.add_argument('--clock', action=argparse.BooleanOptionalAction, default=True,
                         help='publish /clock (the recorded one, or one made from the stamps); default on')
-    replay.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
+    replay.add_argument('--wait-for-subscribers', type=_non_negative_int, default=0, metavar='N',
                         help='start once every replayed topic has N matched subscriptions (default 0)')
     replay.add_argument('--quiet', action='store_true', help='no progress line')
     replay.add_argument('--verbose', action='store_true', help="show the node's ROS log messages (INFO and up)")

@@ -116,12 +116,15 @@ class ReplayNode(Node):
 
     def _configure(self):
         from rclpy.duration import Duration
-        from rclpy.exceptions import ParameterUninitializedException
+        from rclpy.exceptions import InvalidParameterValueException, ParameterUninitializedException
         from rclpy.parameter import Parameter
 
         table = dict(PARAMETERS)
         table['topics'] = (Parameter.Type.STRING_ARRAY, table['topics'][1])
-        declare_parameters(self, table)
+        try:
+            declare_parameters(self, table)
+        except InvalidParameterValueException as error:
+            raise ReplayConfigurationError(str(error)) from None
         get = self.get_parameter
         path = get('file').value
         if not path:

@@ -322,6 +322,11 @@ def test_cli_errors_name_the_problem(tmp_path, capsys):
     with pytest.raises(SystemExit):
         cli.main(['replay', str(ok), '--rate', '-2'])
     assert "not a number >= 0 or 'max'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(['replay', str(ok), '--start-offset', '-1'])
+    assert "'-1' is not a number of seconds >= 0" in capsys.readouterr().err
+    assert cli.main(['replay', str(ok), '--rate', '1e7']) == 1                  # beyond the node's range
+    assert 'rate out of range' in capsys.readouterr().err
 
 
 def test_cli_replays_a_truncated_file_with_a_warning(drive_recording, tmp_path, capfd):
