@@ -17,6 +17,8 @@ class ClutchModel:
     def __init__(self, cal: ClutchModelCalibration) -> None:
         self.cal = cal
         self._rise = cal.friction_at_high_slip - cal.friction_static
+        # C mu(0), kept: the hold and critical pressures are asked for at zero slip every step.
+        self._static_capacity = cal.capacity_constant_m3 * self.friction(0.0)
 
     def friction(self, slip_radps: float) -> float:
         c = self.cal
@@ -24,7 +26,9 @@ class ClutchModel:
 
     def pressure_for(self, torque_nm: float, slip_radps: float = 0.0) -> float:
         """Apply pressure (Pa) for a torque magnitude at a slip (0: the static capacity), clamped to range."""
-        pressure = abs(torque_nm) / (self.cal.capacity_constant_m3 * self.friction(slip_radps))
+        capacity = (self._static_capacity if slip_radps == 0.0
+                    else self.cal.capacity_constant_m3 * self.friction(slip_radps))
+        pressure = abs(torque_nm) / capacity
         return min(pressure, self.cal.max_pressure_pa)
 
     def torque_at(self, pressure_pa: float, slip_radps: float = 0.0) -> float:

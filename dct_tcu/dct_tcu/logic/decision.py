@@ -12,6 +12,7 @@ has no on-coming clutch and is refused here (the shift schedule only asks for su
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 from .gears import NEUTRAL, clutch_of
 
@@ -28,15 +29,14 @@ class ClutchRoles:
     def pressures(self, active_pa: float = 0.0, offgoing_pa: float = 0.0,
                   oncoming_pa: float = 0.0) -> tuple[float, float]:
         """(CL1, CL2) apply pressures from the pressures of the roles."""
-        p = [0.0, 0.0, 0.0]
         if self.situation == 'in_gear':
-            p[self.active] = active_pa
-        elif self.situation == 'change_gear':
-            p[self.offgoing] = offgoing_pa
-            p[self.oncoming] = oncoming_pa
-        return p[1], p[2]
+            return (active_pa, 0.0) if self.active == 1 else (0.0, active_pa)
+        if self.situation == 'change_gear':
+            return (offgoing_pa, oncoming_pa) if self.offgoing == 1 else (oncoming_pa, offgoing_pa)
+        return 0.0, 0.0
 
 
+@cache       # the Tcu asks every step, for a handful of gear pairs; the roles are immutable
 def decide(current_gear: int, target_gear: int) -> ClutchRoles:
     """Fig. 3 for the gear carrying the drive now and the gear asked for (0: neutral).
 

@@ -71,17 +71,19 @@ class GearRatios:
         self.gear[REVERSE] = -float(reverse_ratio)
         self.final_drive = float(final_drive)
         self.rolling_radius_m = float(rolling_radius_m)
+        # gear ratio x final drive of each gear, looked up several times a step
+        self._per_output = {g: r * self.final_drive for g, r in self.gear.items()}
 
     def shaft_per_output(self, gear: int) -> float:
         """Input-shaft speed per output speed with ``gear`` meshed (negative in reverse)."""
-        return self.gear[gear] * self.final_drive
+        return self._per_output[gear]
 
     def shaft_speed(self, gear: int, output_speed_radps: float) -> float:
-        return self.shaft_per_output(gear) * output_speed_radps
+        return self._per_output[gear] * output_speed_radps
 
     def engine_speed_at(self, gear: int, vehicle_speed_mps: float) -> float:
         """Engine speed with ``gear`` locked at a vehicle speed (rad/s)."""
-        return self.shaft_per_output(gear) * vehicle_speed_mps / self.rolling_radius_m
+        return self._per_output[gear] * vehicle_speed_mps / self.rolling_radius_m
 
     def vehicle_speed(self, output_speed_radps: float) -> float:
         return output_speed_radps * self.rolling_radius_m

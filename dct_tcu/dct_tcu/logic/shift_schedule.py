@@ -46,6 +46,7 @@ class ShiftSchedule:
         self._up = {int(n[0]): Curve(cal.throttle, cal.upshift[n]) for n in UPSHIFTS}      # from gear
         self._down = {int(n[0]): Curve(cal.throttle, cal.downshift[n]) for n in DOWNSHIFTS}  # from gear
         self.min_time_in_gear_s = cal.min_time_in_gear_s
+        self._thresholds_key = self._thresholds = None
 
     def upshift_speed(self, gear: int, throttle: float) -> float:
         """Vehicle speed above which ``gear`` -> ``gear + 1`` (inf in 6th)."""
@@ -55,11 +56,21 @@ class ShiftSchedule:
         """Vehicle speed below which ``gear`` -> ``gear - 1`` (-inf in 1st)."""
         return self._down[gear](throttle) if gear in self._down else float('-inf')
 
+    def thresholds(self, gear: int, throttle: float) -> tuple[float, float]:
+        """(downshift speed, upshift speed) of ``gear`` at ``throttle``. The last pair is kept: the gear
+        selection and the pre-selection ask for the same one in a step."""
+        key = (gear, throttle)
+        if key != self._thresholds_key:
+            self._thresholds_key = key
+            self._thresholds = (self.downshift_speed(gear, throttle), self.upshift_speed(gear, throttle))
+        return self._thresholds
+
     def scheduled_step(self, gear: int, throttle: float, speed_mps: float) -> int:
         """+1, -1 or 0: what the curves alone ask for in ``gear`` at this throttle and speed."""
-        if speed_mps > self.upshift_speed(gear, throttle):
+        down, up = self.thresholds(gear, throttle)
+        if speed_mps > up:
             return 1
-        if speed_mps < self.downshift_speed(gear, throttle):
+        if speed_mps < down:
             return -1
         return 0
 
@@ -148,8 +159,8 @@ class AutoSelection:
             return 2
         if gear >= TOP_GEAR:
             return TOP_GEAR - 1
-        s = self.schedule
-        middle = 0.5 * (s.downshift_speed(gear, throttle) + s.upshift_speed(gear, throttle))
+        down, up = self.schedule.thresholds(gear, throttle)
+        middle = 0.5 * (down + up)
         slowing = brake >= self.cal.brake_threshold or speed_mps < middle
         if self.kickdown_latched and not self.kickdown_served:
             slowing = True

@@ -95,15 +95,29 @@ _PLAIN_FLOAT = frozenset({float})
 
 
 def _sleeve_positions_ok(value) -> bool:
-    return len(value) == 4 and _all_finite(value) and -1.5 <= min(value) and max(value) <= 1.5
+    if len(value) != 4:
+        return False
+    if _PLAIN_FLOAT.issuperset(map(type, value)):
+        # Plain floats, the usual case: a comparison with nan is false, so the bounds test finiteness too.
+        first, second, third, fourth = value
+        return -1.5 <= first <= 1.5 and -1.5 <= second <= 1.5 and -1.5 <= third <= 1.5 and -1.5 <= fourth <= 1.5
+    return all(_finite(v) and -1.5 <= v <= 1.5 for v in value)
 
 
 @dataclass(frozen=True)
 class _Rule:
-    """One validity rule: what a good value is, and the message of a bad one (str.format: name, value)."""
+    """One validity rule: what a good value is, and the message of a bad one (str.format: name, value).
+
+    A range rule has its ``bounds``; its ``ok`` holds inside them and for a non-number (which the field's
+    own rule reports: one message per bad value)."""
 
     ok: Callable[[object], bool]
     message: str
+    bounds: tuple[float, float] | None = None
+
+
+def _range_rule(low: float, high: float, message: str) -> _Rule:
+    return _Rule(lambda value: not _finite(value) or low <= value <= high, message, (low, high))
 
 
 _NUMBER = _Rule(_finite, '{name}: {value!r} is not a finite number')
@@ -116,9 +130,8 @@ _FIELD_RULES = {
     'pedals_time_s': _Rule(lambda value: value is None or _finite(value), 'pedals_time_s: {value!r} is not finite'),
 }
 _FIELD_RULES['paddle_down'] = _FIELD_RULES['paddle_up']
-# Ranges are checked only on finite numbers (a non-number is reported once, by its field's rule).
-_UNIT_RANGE = _Rule(lambda value: not _finite(value) or 0.0 <= value <= 1.0, '{name}: {value!r} is outside [0, 1]')
-_PRESSURE_FLOOR = _Rule(lambda value: not _finite(value) or value >= -1e5, '{name}: {value!r} is negative')
+_UNIT_RANGE = _range_rule(0.0, 1.0, '{name}: {value!r} is outside [0, 1]')
+_PRESSURE_FLOOR = _range_rule(-1e5, math.inf, '{name}: {value!r} is negative')
 
 # (field, rule) in the order ``problems()`` reports them: every field by its kind, then the ranges.
 _CHECKS = tuple((f.name, _FIELD_RULES.get(f.name, _NUMBER)) for f in fields(TcuInputs)) + (
@@ -126,11 +139,29 @@ _CHECKS = tuple((f.name, _FIELD_RULES.get(f.name, _NUMBER)) for f in fields(TcuI
     ('clutch1_pressure_pa', _PRESSURE_FLOOR), ('clutch2_pressure_pa', _PRESSURE_FLOOR))
 
 
-# ``is_valid``'s plan: the number fields read at once (one attrgetter, a tuple) and checked by one sum, the
-# other checks one by one. It is made from ``_CHECKS``, so a rule has one definition.
-_NUMBER_FIELDS = tuple(name for name, rule in _CHECKS if rule is _NUMBER)
-_SCREEN = ((attrgetter(*_NUMBER_FIELDS), _all_finite),) + tuple(
-    (attrgetter(name), rule.ok) for name, rule in _CHECKS if rule is not _NUMBER)
+def _screen_plan() -> tuple:
+    """``is_valid``'s plan, made from ``_CHECKS`` (so a rule has one definition): (getter, test) pairs.
+
+    First the number fields, all at once: finite (``_all_finite``: one sum), then those with a range rule
+    inside its bounds; then the other rules one field at a time. The check runs every step: a Python call
+    per field is what this saves.
+    """
+    numbers = [name for name, rule in _CHECKS if rule is _NUMBER]
+    ranges = tuple((numbers.index(name), *rule.bounds) for name, rule in _CHECKS if rule.bounds is not None)
+
+    def numbers_ok(values: tuple) -> bool:
+        if not _all_finite(values):
+            return False
+        for index, low, high in ranges:
+            if not low <= values[index] <= high:
+                return False
+        return True
+
+    others = tuple((attrgetter(name), rule.ok) for name, rule in _CHECKS if rule is not _NUMBER and rule.bounds is None)
+    return ((attrgetter(*numbers), numbers_ok), *others)
+
+
+_SCREEN = _screen_plan()
 
 
 @dataclass(slots=True)

@@ -163,18 +163,17 @@ class Tcu:
         shift = self.shift
         thermal1, thermal2 = self.thermal[1], self.thermal[2]
         manual = self.mode == 'manual' or self._selector == 'M'
+        # Positional, in TcuStatus's field order: the node asks every step, and 23 keywords cost ~1 us.
         return TcuStatus(
-            time_s=self._time, mode='manual' if manual else self.mode, selector=self._selector, state=self.state,
-            engage_state=self.engage.state if (self.state == ENGAGE and self.engage) else '',
-            gear=self.gear, target_gear=shift.to_gear if shift else self.gear,
-            shift_phase=shift.phase if shift else 'none', shift_kind=shift.kind if shift else '',
-            fault=severe, faults=fault_names, limp_home=faults.limp_home,
-            odd_gear_target=self.odd_target, even_gear_target=self.even_target,
-            clutch1_temperature_c=thermal1.temperature_c, clutch2_temperature_c=thermal2.temperature_c,
-            clutch1_thermal=thermal1.state, clutch2_thermal=thermal2.state,
-            kickdown=self.auto.kickdown_latched, last_refusal=self.manual.last_refusal,
-            upshift_profile=self.upshift_profile.name, launch_profile=self.launch_profile.name,
-            input_problems=tuple(self.monitor.problems))
+            self._time, 'manual' if manual else self.mode, self._selector, self.state,
+            self.engage.state if (self.state == ENGAGE and self.engage) else '',          # engage_state
+            self.gear, shift.to_gear if shift else self.gear,                              # gear, target_gear
+            shift.phase if shift else 'none', shift.kind if shift else '',                 # shift_phase, shift_kind
+            severe, fault_names, faults.limp_home,                                         # fault, faults, limp_home
+            self.odd_target, self.even_target,
+            thermal1.temperature_c, thermal2.temperature_c, thermal1.state, thermal2.state,
+            self.auto.kickdown_latched, self.manual.last_refusal,                          # kickdown, last_refusal
+            self.upshift_profile.name, self.launch_profile.name, tuple(self.monitor.problems))
 
     def pop_shift_records(self) -> list[ShiftRecord]:
         """Shift records finished since the last call (all of them stay in ``shift_records``)."""
@@ -219,9 +218,8 @@ class Tcu:
         if self.state == SHIFT and inputs.engine_speed_radps > cal.protection.overrev_radps:
             reduction = max(reduction, demand)
         p_max = self.model.max_pressure_pa
-        out = TcuOutput(clutch1_pressure_pa=min(max(p1, 0.0), p_max), clutch2_pressure_pa=min(max(p2, 0.0), p_max),
-                        odd_gear_target=self.odd_target, even_gear_target=self.even_target,
-                        torque_reduction_nm=min(max(reduction, 0.0), 2000.0))
+        out = TcuOutput(min(max(p1, 0.0), p_max), min(max(p2, 0.0), p_max), self.odd_target, self.even_target,
+                        min(max(reduction, 0.0), 2000.0))
         self._last_output = out
         return out.copy()
 
@@ -266,7 +264,7 @@ class Tcu:
         if state == 'open':
             if overtemp not in faults.active:
                 faults.set(overtemp, now, f'clutch{clutch} estimate {thermal.temperature_c:.0f} degC')
-        elif state == 'normal':
+        elif state == 'normal' and overtemp in faults.active:
             faults.clear(overtemp)
         if self.plausibility.pressure_follow(clutch, commanded, applied, now):
             fault = pressure_fault(clutch)
