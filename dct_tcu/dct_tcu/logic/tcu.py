@@ -175,6 +175,18 @@ class Tcu:
             self.auto.kickdown_latched, self.manual.last_refusal,                          # kickdown, last_refusal
             self.upshift_profile.name, self.launch_profile.name, tuple(self.monitor.problems))
 
+    def status_key(self) -> tuple:
+        """A cheap change token of ``status()``: equal keys mean equal statuses in every field but ``time_s``
+        and the two temperatures. A caller that publishes the status when it changes can ask for this every
+        step and build ``status()`` only when the key differs (a key may change without a visible change,
+        e.g. the same faults set in another order)."""
+        shift, engage = self.shift, self.engage
+        return (self.mode, self._selector, self.state, engage.state if engage is not None else None, self.gear,
+                shift.to_gear if shift else None, shift.phase if shift else None, shift.kind if shift else None,
+                tuple(self.faults.active), self.odd_target, self.even_target, self.thermal[1].state,
+                self.thermal[2].state, self.auto.kickdown_latched, self.manual.last_refusal, self.upshift_profile.name,
+                self.launch_profile.name, tuple(self.monitor.problems))
+
     def pop_shift_records(self) -> list[ShiftRecord]:
         """Shift records finished since the last call (all of them stay in ``shift_records``)."""
         new = self.shift_records[len(self.shift_records) - self._unread:] if self._unread else []
