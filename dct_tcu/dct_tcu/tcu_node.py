@@ -43,6 +43,7 @@ import json
 import math
 import sys
 import time
+from operator import attrgetter
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -131,6 +132,14 @@ def resolve_profiles(calibration, profile: str, explicit: dict) -> dict:
 def _check_mode(mode) -> None:
     if mode not in MODES:
         raise TcuConfigurationError(f'parameter mode: value {mode!r} is not one of {list(MODES)}')
+
+
+# The TcuStatus fields whose change publishes a status at once: all but the temperature estimates,
+# which change every step and go out with the heartbeat. Read every step, hence one attrgetter.
+_STATUS_CHANGE_FIELDS = attrgetter(
+    'mode', 'selector', 'gear', 'target_gear', 'shift_phase', 'fault', 'state', 'engage_state', 'shift_kind',
+    'faults', 'limp_home', 'odd_gear_target', 'even_gear_target', 'clutch1_thermal', 'clutch2_thermal',
+    'kickdown', 'last_refusal', 'input_problems')
 
 
 class TcuNode(Node):
@@ -515,12 +524,12 @@ class TcuNode(Node):
 
     def _publish_status_if_changed(self, ns, records, status=None):
         s = status or self.tcu.status()
-        values = self.status_values(s)
-        key = tuple(v for k, v in values.items() if not k.endswith('_temperature_c'))
+        key = (_STATUS_CHANGE_FIELDS(s), self.input_fault, tuple(self.profiles.values()))
         heartbeat = ns // self.heartbeat_ns != self._heartbeat_bucket
         if key == self._status_key and not records and not heartbeat:
             return
         self._status_key = key
+        values = self.status_values(s)
         array = self._DiagnosticArray()
         conv.set_stamp(array.header.stamp, ns)
         array.status = [self._status_message(s, values), *(self.shift_record_status(r) for r in records)]

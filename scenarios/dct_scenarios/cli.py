@@ -99,14 +99,14 @@ def _cmd_demo(args):
 
 
 def _cmd_bench(args):
-    if not args.plant_only:
-        print('dct-sim bench: only the plant-only benchmark exists yet; '
-              'run "dct-sim bench --plant-only [--json]".', file=sys.stderr)
-        return 2
-    module = _plant_drive()
-    if module is None:
-        return 1
-    return int(module.bench_plant_only(as_json=args.json))
+    if args.plant_only:
+        module = _plant_drive()
+        if module is None:
+            return 1
+        return int(module.bench_plant_only(as_json=args.json))
+    from dct_scenarios.throughput import main as bench_main
+
+    return bench_main((['--json'] if args.json else []) + ['--repeats', str(args.repeats)])
 
 
 def _cmd_list(args):
@@ -443,10 +443,16 @@ def build_parser():
                     'are passed unparsed to dct_scenarios.plant_drive.run_wot_demo.')
     demo.set_defaults(func=_cmd_demo, passthrough=True)
 
-    bench = sub.add_parser('bench', help='measure simulation throughput',
-                           description='Measure simulation throughput.')
+    bench = sub.add_parser(
+        'bench', help='measure simulation throughput',
+        description='Measure, side by side: the physics core alone (plant_rtf), the bare messaging limit of '
+                    'the closed loop (messaging_limit_rtf), the full closed loop on WLTC class 3b with the '
+                    'recorder (sil_rtf, sil_to_limit_ratio), its peak memory and its cost over three cycle '
+                    'lengths (scaling). About 5 minutes with 3 repeats.')
     bench.add_argument('--plant-only', action='store_true',
-                       help='benchmark the physics core alone, without ROS (required for now)')
+                       help='only the physics core alone, without ROS (about 15 s)')
+    bench.add_argument('--repeats', type=int, default=3, metavar='N',
+                       help='runs of each measurement; the medians are reported (default 3)')
     bench.add_argument('--json', action='store_true', help='print the result as JSON')
     bench.set_defaults(func=_cmd_bench)
 

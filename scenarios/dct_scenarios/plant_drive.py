@@ -145,8 +145,8 @@ def bench_pedals(cycle_s: float = 180.0):
     return pedals
 
 
-def bench_plant_only(as_json: bool = False, duration_s: float = 1800.0, repeats: int = 3) -> int:
-    """``dct-sim bench --plant-only``: simulated seconds per wall second of the physics core alone.
+def plant_only_result(duration_s: float = 1800.0, repeats: int = 3) -> dict:
+    """Simulated seconds per wall second of the physics core alone.
 
     The same 1800 s drive is run ``repeats`` times in this process; ``plant_rtf`` is the median (the
     machines are noisy), the runs are listed beside it.
@@ -169,14 +169,21 @@ def bench_plant_only(as_json: bool = False, duration_s: float = 1800.0, repeats:
         'distance_m': state.distance_m,
         'energy_residual_ratio': state.energy.residual_ratio,
     }
+    return result
+
+
+def bench_plant_only(as_json: bool = False, duration_s: float = 1800.0, repeats: int = 3) -> int:
+    """``dct-sim bench --plant-only``: :func:`plant_only_result`, printed."""
+    result = plant_only_result(duration_s, repeats)
+    runs = result['plant_rtf_runs']
     if as_json:
         print(json.dumps(result, indent=2))
     else:
         print(f'plant-only benchmark: {duration_s:.0f} s of driving (WOT, cruise, braking), {repeats} runs -> '
               f'plant_rtf {result["plant_rtf"]:.0f}x real time (median; runs '
               + ', '.join(f'{r:.0f}' for r in runs) + ')')
-        print(f'  {len(shifter.shifts)} shifts, {state.distance_m / 1000:.1f} km, '
-              f'energy residual {state.energy.residual_ratio:.2e} of engine work')
+        print(f'  {result["shift_count"]} shifts, {result["distance_m"] / 1000:.1f} km, '
+              f'energy residual {result["energy_residual_ratio"]:.2e} of engine work')
     return 0
 
 

@@ -251,7 +251,7 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
                 'tcu': _factory_name(factory), **{f'tcu_{k}': v for k, v in tcu_wanted.items()},
                 **{f'plant_{k}': v for k, v in plant_parameters.items()}})
 
-        waker = _Waker(context, plant, TICK_S)
+        waker = Waker(context, plant, TICK_S)
         nodes.append(waker.node)
         executor = make_executor(context)
         for node in nodes:
@@ -300,7 +300,7 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
             rclpy.logging.set_logger_level('', default_log_level)
 
 
-class _Waker:
+class Waker:
     """Ends each spin of the executor at the next tick of a wall-clock timer, or when the plant finishes.
 
     (The events executor's ``spin_until_future_complete(timeout_sec=...)`` does not return at its timeout

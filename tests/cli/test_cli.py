@@ -50,11 +50,11 @@ def test_help_lists_subcommands():
     assert 'demo' in result.stdout and 'bench' in result.stdout
 
 
-def test_bench_without_plant_only_exits_2():
-    result = subprocess.run([str(DCT_SIM), 'bench'], capture_output=True, text=True,
+def test_bench_refuses_zero_repeats_naming_the_value():
+    result = subprocess.run([str(DCT_SIM), 'bench', '--repeats', '0'], capture_output=True, text=True,
                             timeout=60)
     assert result.returncode == 2
-    assert '--plant-only' in result.stderr
+    assert '--repeats: value 0 must be at least 1' in result.stderr
 
 
 def test_unknown_option_is_rejected():

@@ -1,0 +1,361 @@
+"""``dct-sim bench``: how fast the closed loop runs, and how close it comes to the messaging limit.
+
+Every figure is measured in this one command, on this machine, side by side:
+
+``plant_rtf``
+    The physics core alone (:func:`dct_scenarios.plant_drive.plant_only_result`): 1800 s of driving,
+    no ROS, simulated seconds per wall second.
+``messaging_limit_rtf``
+    The closed loop's messaging with no physics and no control logic: stand-ins for the plant, the
+    scenario driver and the TCU (:class:`MirrorPlant`, :class:`MirrorDriver`, :class:`MirrorTcu`) exchange
+    the same topics, with the same QoS, message types and sizes, serialized by the same codecs and read
+    back by the same readers, in the same lockstep, on the same executor, with the real recorder writing
+    every message to MCAP -- over as many 10 ms steps as the WLTC class 3b cycle has.
+``sil_rtf``
+    The full closed loop on WLTC class 3b (plant, TCU, driver model, recorder to MCAP):
+    :func:`dct_scenarios.runner.run_scenario` as ``dct-sim run wltc_class3b`` does it.
+``sil_to_limit_ratio``
+    ``sil_rtf / messaging_limit_rtf``, the medians; also per pair of runs made one after the other.
+``peak_rss_mb``
+    Peak resident memory of the closed-loop process on the full cycle.
+``scaling``
+    Wall seconds per simulated second and peak memory for the first quarter, half and all of the cycle.
+
+Each closed-loop and messaging run is a fresh process (``python -m dct_scenarios.throughput --child ...``)
+so that its peak memory is its own and no run inherits another's caches or garbage; the step matrices
+come from the on-disk cache, warmed first. The machines are noisy: messaging and closed-loop runs
+alternate, and the medians and the per-pair ratios are reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from dct_msgs_py import cdr, qos, rows, topics
+from dct_msgs_py import conversions as conv
+
+CYCLE = 'wltc_class3b'
+CONTROL_PERIOD_NS = 10_000_000
+SCALING_FRACTIONS = (0.25, 0.5, 1.0)
+GOALS = {'sil_rtf': 30.0, 'sil_to_limit_ratio': 0.7, 'plant_rtf': 300.0, 'peak_rss_mb': 400.0}
+
+
+# ------------------------------------------------------------------- the messaging limit
+class MirrorPlant:
+    """The plant's messaging without the plant: ``/clock`` and a full-size state out per step, the pedals
+    and command read back with the plant node's readers, the next step once both are in."""
+
+    def __init__(self, context, steps: int, subscribers: int):
+        import rclpy
+        from rclpy.task import Future
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState, Joy
+
+        self.node = rclpy.create_node('dct_plant', context=context, start_parameter_services=False)
+        self.steps, self.subscribers = steps, subscribers
+        self.step = 0
+        self.finished = Future()
+        self._arrays = conv.plant_state_arrays(_sample_state())
+        self._read_command = conv.TcuCommandReader()
+        self._answers = {}
+        self.clock_pub = self.node.create_publisher(Clock, topics.CLOCK, qos.CLOCK_QOS)
+        self.state_pub = self.node.create_publisher(JointState, topics.PLANT_STATE, qos.PLANT_STATE_QOS)
+        self.pedals_sub = self.node.create_subscription(Joy, topics.PEDALS, self._on_pedals, qos.PEDALS_QOS,
+                                                        raw=True)
+        self.command_sub = self.node.create_subscription(JointState, topics.TCU_COMMAND, self._on_command,
+                                                         qos.TCU_COMMAND_QOS, raw=True)
+
+    def ready(self) -> bool:
+        return (self.state_pub.get_subscription_count() >= self.subscribers
+                and self.pedals_sub.get_publisher_count() >= 1 and self.command_sub.get_publisher_count() >= 1)
+
+    def publish_step(self):
+        self.step += 1
+        ns = self.step * CONTROL_PERIOD_NS
+        self.clock_pub.publish(cdr.clock_bytes(ns))
+        self.state_pub.publish(conv.STATE_WRITER.encode(ns, *self._arrays))
+
+    def _on_pedals(self, data):
+        ns, _pedals = conv.pedals_from_bytes(data)
+        self._answered(ns, 'pedals')
+
+    def _on_command(self, data):
+        ns, _command = self._read_command(data)
+        self._answered(ns, 'command')
+
+    def _answered(self, ns, which):
+        if ns != self.step * CONTROL_PERIOD_NS:
+            return
+        got = self._answers.setdefault(ns, set())
+        got.add(which)
+        if len(got) == 2:
+            del self._answers[ns]
+            if self.step >= self.steps:
+                self.finished.set_result(self.step)
+            else:
+                self.publish_step()
+
+
+class MirrorDriver:
+    """The scenario node's messaging: reads the vehicle rows from each state, answers with pedals."""
+
+    def __init__(self, context):
+        import rclpy
+        from sensor_msgs.msg import JointState, Joy
+
+        self.node = rclpy.create_node('dct_scenario', context=context, start_parameter_services=False)
+        self._read = cdr.JointStateFields([(rows.StateRow.VEHICLE, rows.POSITION),
+                                           (rows.StateRow.VEHICLE, rows.VELOCITY)])
+        self._pedals = conv.Pedals(throttle=0.2, selector='D')
+        self.pedals_pub = self.node.create_publisher(Joy, topics.PEDALS, qos.PEDALS_QOS)
+        self.node.create_subscription(JointState, topics.PLANT_STATE, self._on_state, qos.PLANT_STATE_QOS,
+                                      raw=True)
+
+    def _on_state(self, data):
+        self._read(data)
+        self.pedals_pub.publish(conv.pedals_bytes(self._pedals, cdr.stamp_ns(data)))
+
+
+class MirrorTcu:
+    """The TCU node's messaging: decodes the sensed rows of each state and the pedals, answers with a
+    command once both of a step are in."""
+
+    def __init__(self, context):
+        import rclpy
+        from sensor_msgs.msg import JointState, Joy
+
+        self.node = rclpy.create_node('dct_tcu', context=context, start_parameter_services=False)
+        from dct_tcu.state_inputs import StateDecoder
+
+        self._decoder = StateDecoder()
+        self._command = conv.TcuCommand(3.0e5, 0.0, 1, 2, 0.0)
+        self._state_ns = self._pedals_ns = None
+        self.command_pub = self.node.create_publisher(JointState, topics.TCU_COMMAND, qos.TCU_COMMAND_QOS)
+        self.node.create_subscription(JointState, topics.PLANT_STATE, self._on_state, qos.PLANT_STATE_QOS,
+                                      raw=True)
+        self.node.create_subscription(Joy, topics.PEDALS, self._on_pedals, qos.PEDALS_QOS, raw=True)
+
+    def _on_state(self, data):
+        self._decoder.decode_bytes(data)
+        self._state_ns = cdr.stamp_ns(data)
+        self._answer()
+
+    def _on_pedals(self, data):
+        self._pedals_ns, _pedals = conv.pedals_from_bytes(data)
+        self._answer()
+
+    def _answer(self):
+        if self._state_ns is not None and self._state_ns == self._pedals_ns:
+            self.command_pub.publish(conv.tcu_command_bytes(self._command, self._state_ns))
+            self._state_ns = None
+
+
+def _sample_state():
+    from dct_plant.model.plant import DctPlant
+
+    plant = DctPlant()
+    plant.advance(0.01)
+    return plant.state()
+
+
+def messaging_limit_run(steps: int, output: Path) -> dict:
+    """One lockstep of the mirrors and the real recorder over ``steps`` control steps (this process)."""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+
+    from dct_msgs_py.node_support import make_executor
+
+    from .recorder_node import RecorderNode
+    from .runner import Waker
+
+    context = Context()
+    rclpy.init(args=['--ros-args', '--log-level', 'warn'], context=context)
+    executor = None
+    nodes = []
+    try:
+        recorder = RecorderNode(context=context, parameter_overrides=[Parameter('output', value=str(output))])
+        driver, tcu = MirrorDriver(context), MirrorTcu(context)
+        plant = MirrorPlant(context, steps, subscribers=3)
+        nodes = [recorder, driver.node, tcu.node, plant.node]
+        waker = Waker(context, plant, 0.1)
+        nodes.append(waker.node)
+        executor = make_executor(context)
+        for node in nodes:
+            executor.add_node(node)
+        deadline = time.monotonic() + 10.0
+        while not plant.ready():
+            if time.monotonic() > deadline:
+                raise RuntimeError('messaging benchmark: the mirror nodes did not match within 10 s')
+            executor.spin_once(timeout_sec=0.01)
+        start = time.monotonic()
+        plant.publish_step()
+        while not plant.finished.done():
+            waker.spin(executor)
+        wall = time.monotonic() - start
+        recorder.close()
+        return {'sim_time_s': steps * CONTROL_PERIOD_NS / 1e9, 'wall_time_s': wall,
+                'rtf': steps * CONTROL_PERIOD_NS / 1e9 / wall, 'messages': sum(recorder.recorder.counts.values())}
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        for node in reversed(nodes):
+            node.destroy_node()
+        context.try_shutdown()
+
+
+def closed_loop_run(end_time_s: float, output: Path) -> dict:
+    """The full closed loop on the cycle up to ``end_time_s`` (this process), recorded to ``output``."""
+    from .runner import run_scenario
+
+    summary = run_scenario(CYCLE, output, plant_overrides={'end_time_s': end_time_s}, log_level='warn')
+    result = {'sim_time_s': summary.sim_time_s, 'wall_time_s': summary.wall_time_s,
+              'rtf': summary.real_time_factor, 'messages': sum(summary.messages.values())}
+    if summary.trace is not None:
+        result["trace_within_share"] = summary.trace.share_within
+    return result
+
+
+def _peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0      # kB on Linux
+
+
+def _child(kind: str, end_time_s: float) -> dict:
+    """Run one measurement in a fresh process and return its JSON line."""
+    with tempfile.TemporaryDirectory(prefix='dct_bench_') as folder:
+        command = [sys.executable, '-m', 'dct_scenarios.throughput', '--child', kind, '--end-time', str(end_time_s),
+                   '--out', str(Path(folder) / f'{kind}.mcap')]
+        done = subprocess.run(command, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise RuntimeError(f'benchmark run {kind} ({end_time_s} s) failed:\n{done.stderr[-2000:]}')
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def cycle_end_time_s() -> float:
+    from .scenario import load_scenario
+
+    return load_scenario(CYCLE).end_time_s
+
+
+def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=None) -> dict:
+    """Every figure of ``dct-sim bench`` (see the module docstring)."""
+    from .plant_drive import plant_only_result
+
+    say = progress or (lambda _text: None)
+    end = cycle_end_time_s()
+    say(f'plant core alone, {plant_duration_s:.0f} s x {repeats}')
+    plant = plant_only_result(plant_duration_s, repeats)
+    say(f'warming the step-matrix cache ({CYCLE}, 10 s)')
+    _child('sil', 10.0)
+    limits, sils = [], []
+    for k in range(repeats):
+        say(f'messaging limit {k + 1}/{repeats} ({end:.0f} s of steps)')
+        limits.append(_child('limit', end))
+        say(f'closed loop {k + 1}/{repeats} ({CYCLE}, {end:.0f} s)')
+        sils.append(_child('sil', end))
+    scaling = []
+    for fraction in SCALING_FRACTIONS:
+        if fraction == 1.0:
+            run = sils[len(sils) // 2]
+        else:
+            say(f'scaling: {CYCLE} to {fraction * end:.0f} s')
+            run = _child('sil', fraction * end)
+        scaling.append({'sim_time_s': run['sim_time_s'], 'wall_s_per_sim_s': run['wall_time_s'] / run['sim_time_s'],
+                        'peak_rss_mb': run['peak_rss_mb']})
+    limit_rtf = statistics.median(r['rtf'] for r in limits)
+    sil_rtf = statistics.median(r['rtf'] for r in sils)
+    costs = [s['wall_s_per_sim_s'] for s in scaling]
+    memories = [s['peak_rss_mb'] for s in scaling]
+    result = {
+        'plant_rtf': plant['plant_rtf'],
+        'messaging_limit_rtf': limit_rtf,
+        'sil_rtf': sil_rtf,
+        'sil_to_limit_ratio': sil_rtf / limit_rtf,
+        'peak_rss_mb': max(r['peak_rss_mb'] for r in sils),
+        'scaling': scaling,
+        'scaling_cost_ratio': max(costs) / min(costs),
+        'scaling_rss_ratio': max(memories) / min(memories),
+        'runs': {'plant_rtf': plant['plant_rtf_runs'], 'messaging_limit_rtf': [r['rtf'] for r in limits],
+                 'sil_rtf': [r['rtf'] for r in sils],
+                 'sil_to_limit_ratio_pairs': [s['rtf'] / m['rtf'] for s, m in zip(sils, limits)]},
+        'cycle': CYCLE, 'cycle_s': end, 'control_period_s': CONTROL_PERIOD_NS / 1e9, 'repeats': repeats,
+        'trace_within_share': sils[0].get('trace_within_share'),
+        'messages_per_run': sils[0]['messages'],
+        'machine': {'cpus': os.cpu_count(), 'python': sys.version.split()[0]},
+        'goals': GOALS,
+    }
+    return result
+
+
+def report_lines(result: dict) -> list[str]:
+    goals = result['goals']
+
+    def verdict(key, value, at_most=False):
+        goal = goals[key]
+        met = value <= goal if at_most else value >= goal
+        return f'(goal {"<" if at_most else ">="} {goal:g}: {"met" if met else "NOT met"})'
+
+    runs = result['runs']
+    listed = lambda values, fmt='.1f': ', '.join(f'{v:{fmt}}' for v in values)    # noqa: E731
+    lines = [
+        f'dct-sim bench: {result["cycle"]} ({result["cycle_s"]:.0f} s, {result["control_period_s"] * 1e3:.0f} ms '
+        f'steps), medians of {result["repeats"]} runs, {result["machine"]["cpus"]} CPUs',
+        f'  plant_rtf            {result["plant_rtf"]:8.1f}x  {verdict("plant_rtf", result["plant_rtf"])}  '
+        f'runs {listed(runs["plant_rtf"])}',
+        f'  messaging_limit_rtf  {result["messaging_limit_rtf"]:8.1f}x  runs {listed(runs["messaging_limit_rtf"])}',
+        f'  sil_rtf              {result["sil_rtf"]:8.1f}x  {verdict("sil_rtf", result["sil_rtf"])}  '
+        f'runs {listed(runs["sil_rtf"])}',
+        f'  sil_to_limit_ratio   {result["sil_to_limit_ratio"]:8.2f}   '
+        f'{verdict("sil_to_limit_ratio", result["sil_to_limit_ratio"])}  '
+        f'pairs {listed(runs["sil_to_limit_ratio_pairs"], ".2f")}',
+        f'  peak_rss_mb          {result["peak_rss_mb"]:8.0f}   '
+        f'{verdict("peak_rss_mb", result["peak_rss_mb"], at_most=True)}',
+        '  scaling (wall s per simulated s, peak MB): ' + '; '.join(
+            f'{s["sim_time_s"]:.0f} s -> {s["wall_s_per_sim_s"] * 1e3:.1f} ms/s, {s["peak_rss_mb"]:.0f} MB'
+            for s in result['scaling'])
+        + f'  (max/min cost {result["scaling_cost_ratio"]:.2f}, memory {result["scaling_rss_ratio"]:.2f})',
+    ]
+    return lines
+
+
+def main(argv=None) -> int:
+    """``dct-sim bench [--json] [--repeats N]`` and the child runs it starts."""
+    parser = argparse.ArgumentParser(prog='dct-sim bench', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--json', action='store_true', help='print the figures as one JSON object')
+    parser.add_argument('--repeats', type=int, default=3, help='messaging and closed-loop runs each (default 3)')
+    parser.add_argument('--child', choices=('limit', 'sil'), help=argparse.SUPPRESS)
+    parser.add_argument('--end-time', type=float, help=argparse.SUPPRESS)
+    parser.add_argument('--out', help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.child:
+        os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+        if args.child == 'limit':
+            result = messaging_limit_run(round(args.end_time * 1e9 / CONTROL_PERIOD_NS), Path(args.out))
+        else:
+            result = closed_loop_run(args.end_time, Path(args.out))
+        result['peak_rss_mb'] = _peak_rss_mb()
+        print(json.dumps(result))
+        return 0
+    if args.repeats < 1:
+        parser.error(f'--repeats: value {args.repeats} must be at least 1')
+    progress = None if args.json else (lambda text: print(f'  ... {text}', file=sys.stderr, flush=True))
+    result = run_benchmark(args.repeats, progress=progress)
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        print('\n'.join(report_lines(result)))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

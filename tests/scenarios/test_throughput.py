@@ -1,0 +1,57 @@
+"""The throughput benchmark's parts: the messaging-limit lockstep is complete, the report says what it measured."""
+
+import json
+import subprocess
+import sys
+
+from mcap.reader import make_reader
+
+from dct_msgs_py import conversions as conv
+from dct_msgs_py import topics
+from dct_msgs_py.cdr import stamp_ns
+from dct_scenarios import throughput
+
+
+def test_the_messaging_limit_is_a_complete_lockstep_with_the_real_message_sizes(tmp_path):
+    out = tmp_path / 'limit.mcap'
+    result = throughput.messaging_limit_run(150, out)
+    assert result['sim_time_s'] == 1.5 and result['rtf'] > 0
+    stamps, sizes = {}, {}
+    with open(out, 'rb') as stream:
+        for _schema, channel, message in make_reader(stream).iter_messages():
+            stamps.setdefault(channel.topic, []).append(stamp_ns(message.data))
+            sizes.setdefault(channel.topic, set()).add(len(message.data))
+    steps = [k * throughput.CONTROL_PERIOD_NS for k in range(1, 151)]
+    for topic in (topics.CLOCK, topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND):
+        assert stamps[topic] == steps, topic          # every step, once, in order: the barrier held
+    state = throughput._sample_state()
+    assert sizes[topics.PLANT_STATE] == {len(conv.STATE_WRITER.encode(10, *conv.plant_state_arrays(state)))}
+    assert sizes[topics.TCU_COMMAND] == {len(conv.tcu_command_bytes(conv.TcuCommand(), 10))}
+    assert sizes[topics.PEDALS] == {len(conv.pedals_bytes(conv.Pedals(selector='D'), 10))}
+    assert result['messages'] == 4 * 150
+
+
+def test_a_child_run_reports_its_own_peak_memory(tmp_path):
+    done = subprocess.run([sys.executable, '-m', 'dct_scenarios.throughput', '--child', 'limit', '--end-time', '0.2',
+                           '--out', str(tmp_path / 'x.mcap')], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    assert result['sim_time_s'] == 0.2 and 20.0 < result['peak_rss_mb'] < 4000.0
+
+
+def test_the_report_states_each_goal_as_met_or_not():
+    result = {
+        'plant_rtf': 350.0, 'messaging_limit_rtf': 90.0, 'sil_rtf': 27.0, 'sil_to_limit_ratio': 0.3,
+        'peak_rss_mb': 180.0, 'scaling': [{'sim_time_s': 450.0, 'wall_s_per_sim_s': 0.036, 'peak_rss_mb': 170.0},
+                                          {'sim_time_s': 1800.0, 'wall_s_per_sim_s': 0.037, 'peak_rss_mb': 180.0}],
+        'scaling_cost_ratio': 1.03, 'scaling_rss_ratio': 1.06,
+        'runs': {'plant_rtf': [350.0], 'messaging_limit_rtf': [90.0], 'sil_rtf': [27.0],
+                 'sil_to_limit_ratio_pairs': [0.3]},
+        'cycle': 'wltc_class3b', 'cycle_s': 1800.0, 'control_period_s': 0.01, 'repeats': 1,
+        'machine': {'cpus': 2}, 'goals': throughput.GOALS}
+    text = '\n'.join(throughput.report_lines(result))
+    assert 'plant_rtf               350.0x  (goal >= 300: met)' in text
+    assert 'sil_rtf                  27.0x  (goal >= 30: NOT met)' in text
+    assert 'sil_to_limit_ratio       0.30   (goal >= 0.7: NOT met)' in text
+    assert 'peak_rss_mb               180   (goal < 400: met)' in text
+    assert '450 s -> 36.0 ms/s, 170 MB' in text
