@@ -60,7 +60,7 @@ from dct_msgs_py.conversions import Pedals, TcuCommand
 from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, run_main
 
 from .model.parameters import ParameterError, load_parameters
-from .model.plant import DctPlant, InitialConditions, InputError
+from .model.plant import DctPlant, InitialConditions
 
 NODE_NAME = 'dct_plant'
 MODES = ('lockstep', 'real_time')
@@ -409,10 +409,9 @@ class PlantNode(Node):
                        torque_reduction_nm=0.0)
 
     def _set_plant_inputs(self):
-        try:
-            self.plant.set_inputs(conv.plant_inputs(self.pedals, self._effective_command()))
-        except InputError as error:     # both parts were validated on arrival; kept as a safety net
-            self.get_logger().error(f'plant refused the merged inputs ({error}); keeping the previous ones')
+        # Pedals and command were each checked on arrival with the other part in force, and the watchdog
+        # only scales checked pressures towards zero.
+        self.plant.set_checked_inputs(conv.plant_inputs(self.pedals, self._effective_command()))
 
     # ------------------------------------------------------------------------------ stepping
     def _step(self):

@@ -223,6 +223,12 @@ class DctPlant:
         self.check_inputs(inputs)
         self._take(inputs)
 
+    def set_checked_inputs(self, inputs: PlantInputs) -> None:
+        """Take inputs whose every field has passed :meth:`check_inputs` (each field's range is its own,
+        so a merge of checked parts is checked): the plant node validates each message as it arrives and
+        need not validate the merge again on every step."""
+        self._take(inputs)
+
     def _take(self, inputs: PlantInputs, fresh: bool = False) -> None:
         previous = self.inputs
         self.inputs = inputs
