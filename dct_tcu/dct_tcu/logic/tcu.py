@@ -41,6 +41,7 @@ from .shift_schedule import AutoSelection, GearRequest, ShiftSchedule
 from .signals import SELECTOR_POSITIONS, TcuInputs, TcuOutput
 
 NEUTRAL_STATE, ENGAGE, DRIVE, SHIFT, SAFE = 'neutral', 'engage', 'drive', 'shift', 'safe'
+_OVERTEMP = {1: Fault.CLUTCH1_OVERTEMP, 2: Fault.CLUTCH2_OVERTEMP}
 
 
 @dataclass(slots=True)
@@ -252,54 +253,42 @@ class Tcu:
         return p1, p2, reduction
 
     # ----------------------------------------------------------------------------- protection
-    # A latched fault's check keeps firing every step: its text is built only when the fault is new.
     def _protect(self, inputs: TcuInputs, dt: float, odd_meshed: int, even_meshed: int) -> None:
+        """Clutch temperature estimates and plausibility checks; sets (and clears) their faults.
+
+        A latched fault's check keeps firing every step: its text is built only when the fault is new."""
         now = inputs.time_s
+        faults, plausibility = self.faults, self.plausibility
+        active = faults.active
         engine = inputs.engine_speed_radps
         odd_speed, even_speed = inputs.odd_shaft_speed_radps, inputs.even_shaft_speed_radps
         last = self._last_output
-        self._protect_clutch(1, engine - odd_speed, inputs.clutch1_pressure_pa, last.clutch1_pressure_pa, dt, now)
-        self._protect_clutch(2, engine - even_speed, inputs.clutch2_pressure_pa, last.clutch2_pressure_pa, dt, now)
-        self._check_ratio('odd', odd_meshed, odd_speed, inputs.output_speed_radps, now)
-        self._check_ratio('even', even_meshed, even_speed, inputs.output_speed_radps, now)
+        lock_slip = self.calibration.main.shift.lock_slip_radps
+        for clutch, slip, applied, commanded in ((1, engine - odd_speed, inputs.clutch1_pressure_pa,
+                                                  last.clutch1_pressure_pa),
+                                                 (2, engine - even_speed, inputs.clutch2_pressure_pa,
+                                                  last.clutch2_pressure_pa)):
+            thermal = self.thermal[clutch]
+            state = thermal.update(dt, applied, slip, lock_slip)
+            overtemp = _OVERTEMP[clutch]
+            if state == 'open':
+                if overtemp not in active:
+                    faults.set(overtemp, now, f'clutch{clutch} estimate {thermal.temperature_c:.0f} degC')
+            elif state == 'normal' and overtemp in active:
+                faults.clear(overtemp)
+            if plausibility.pressure_follow(clutch, commanded, applied, now) and pressure_fault(clutch) not in active:
+                faults.set(pressure_fault(clutch), now,
+                           f'clutch{clutch} pressure {applied:.0f} Pa for {commanded:.0f} Pa')
+        output_speed = inputs.output_speed_radps
+        for shaft, gear, speed in (('odd', odd_meshed, odd_speed), ('even', even_meshed, even_speed)):
+            expected = self.ratios.shaft_speed(gear, output_speed) if gear else None
+            if plausibility.shaft_ratio(shaft, speed, expected, now) and ratio_fault(shaft) not in active:
+                faults.set(ratio_fault(shaft), now,
+                           f'{shaft} shaft {speed:.1f} rad/s, gear {gear} expects {expected:.1f} rad/s')
         holding = clutch_of(self.gear) if self.state == DRIVE and self.gear != NEUTRAL else 0
-        self._check_lock(1, 'odd', engine, odd_speed, holding == 1, now)
-        self._check_lock(2, 'even', engine, even_speed, holding == 2, now)
-
-    def _protect_clutch(self, clutch: int, slip: float, applied: float, commanded: float, dt: float,
-                        now: float) -> None:
-        """Temperature estimate (OVERTEMP set / cleared) and pressure sensor against the last command."""
-        faults = self.faults
-        thermal = self.thermal[clutch]
-        state = thermal.update(dt, applied, slip, self.calibration.main.shift.lock_slip_radps)
-        overtemp = Fault.CLUTCH1_OVERTEMP if clutch == 1 else Fault.CLUTCH2_OVERTEMP
-        if state == 'open':
-            if overtemp not in faults.active:
-                faults.set(overtemp, now, f'clutch{clutch} estimate {thermal.temperature_c:.0f} degC')
-        elif state == 'normal' and overtemp in faults.active:
-            faults.clear(overtemp)
-        if self.plausibility.pressure_follow(clutch, commanded, applied, now):
-            fault = pressure_fault(clutch)
-            if fault not in faults.active:
-                faults.set(fault, now, f'clutch{clutch} pressure {applied:.0f} Pa for {commanded:.0f} Pa')
-
-    def _check_ratio(self, shaft: str, gear: int, shaft_speed: float, output_speed: float, now: float) -> None:
-        """The shaft's speed against its meshed gear x output speed."""
-        expected = self.ratios.shaft_speed(gear, output_speed) if gear else None
-        if self.plausibility.shaft_ratio(shaft, shaft_speed, expected, now):
-            fault = ratio_fault(shaft)
-            if fault not in self.faults.active:
-                self.faults.set(fault, now, f'{shaft} shaft {shaft_speed:.1f} rad/s, '
-                                            f'gear {gear} expects {expected:.1f} rad/s')
-
-    def _check_lock(self, clutch: int, shaft: str, engine_speed: float, shaft_speed: float, holding: bool,
-                    now: float) -> None:
-        """A clutch that should hold its gear: engine and shaft speeds within the tolerance."""
-        if self.plausibility.clutch_lock(clutch, engine_speed, shaft_speed, holding, now):
-            fault = slip_fault(clutch)
-            if fault not in self.faults.active:
-                self.faults.set(fault, now, f'engine {engine_speed:.1f} rad/s, '
-                                            f'{shaft} shaft {shaft_speed:.1f} rad/s')
+        for clutch, shaft, speed in ((1, 'odd', odd_speed), (2, 'even', even_speed)):
+            if plausibility.clutch_lock(clutch, engine, speed, holding == clutch, now) and slip_fault(clutch) not in active:
+                faults.set(slip_fault(clutch), now, f'engine {engine:.1f} rad/s, {shaft} shaft {speed:.1f} rad/s')
 
     def _safe(self, inputs: TcuInputs) -> TcuOutput:
         """Invalid or stale inputs: open both clutches, keep the sleeves where they are."""
