@@ -57,7 +57,7 @@ from dct_msgs_py import cdr
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals, TcuCommand
-from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, run_main
+from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, input_stamp, run_main
 
 from .model.parameters import ParameterError, load_parameters
 from .model.plant import DctPlant, InitialConditions
@@ -300,12 +300,10 @@ class PlantNode(Node):
     # ------------------------------------------------------------------------------ inputs
     def _stamp_of(self, which, topic, data):
         """The stamp of a serialized input, or None (rejected) when it has none."""
-        try:
-            return cdr.stamp_ns(data)
-        except ValueError as error:
+        ns = input_stamp(self, topic, data)
+        if ns is None:
             self.rejected[which] += 1
-            self.get_logger().error(f'rejected {topic}: {error}')
-            return None
+        return ns
 
     def _on_pedals(self, data):
         if self._done:

@@ -48,11 +48,10 @@ from operator import attrgetter
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from dct_msgs_py import cdr
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals
-from dct_msgs_py.node_support import configure_or_destroy, descriptor, run_main
+from dct_msgs_py.node_support import configure_or_destroy, descriptor, input_stamp, run_main
 
 from .logic import CalibrationError, Fault, Tcu, TcuOutput, load_calibration
 from .logic.calibration import MODES
@@ -312,11 +311,9 @@ class TcuNode(Node):
 
     # ------------------------------------------------------------------------------ inputs
     def _on_state(self, data):
-        try:
-            ns = cdr.stamp_ns(data)
-        except ValueError as error:
+        ns = input_stamp(self, topics.PLANT_STATE, data)
+        if ns is None:
             self.states_rejected += 1
-            self.get_logger().error(f'rejected {topics.PLANT_STATE}: {error}')
             return
         last = self.last_ns
         if last is not None and ns <= last:
@@ -343,11 +340,9 @@ class TcuNode(Node):
         self._try_answer()
 
     def _on_pedals(self, data):
-        try:
-            ns = cdr.stamp_ns(data)
-        except ValueError as error:
+        ns = input_stamp(self, topics.PEDALS, data)
+        if ns is None:
             self.pedals_rejected += 1
-            self.get_logger().error(f'rejected {topics.PEDALS}: {error}')
             return
         if self.wait_for_pedals:
             old = self.last_ns is not None and ns <= self.last_ns   # e.g. the answer to a re-sent state

@@ -303,6 +303,16 @@ def test_malformed_command_message_is_rejected_naming_the_row(rig_factory):
     assert rig.plant.command == TcuCommand()
 
 
+
+def test_bytes_without_a_stamp_are_rejected_and_the_lockstep_goes_on(rig_factory):
+    rig = rig_factory(answer=True)
+    peer = rig.peer
+    assert rig.spin_until(lambda: peer.states)
+    peer.pedals_pub.publish(b'\x00\x01')            # serialized garbage: not even a stamp
+    peer.command_pub.publish(b'\x07\x07\x00\x00')
+    assert rig.spin_until(lambda: rig.plant.rejected == {'pedals': 1, 'command': 1})
+    assert rig.spin_until(lambda: len(peer.states) >= 3)
+
 def test_engine_stall_is_reported(rig_factory):
     # Standstill in 1st, clutch 1 slammed shut at closed throttle: the engine is dragged down and stalls.
     rig = rig_factory([('initial_odd_gear', 1), ('end_time_s', 3.0)], answer=True,

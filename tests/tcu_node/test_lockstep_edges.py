@@ -88,3 +88,12 @@ def test_a_core_exception_gives_the_safe_command_and_the_node_goes_on(node, stat
     assert node.core_errors == 1 and node.input_fault == 'core_error'
     assert 'ZeroDivisionError' in node._statuses['dct_tcu: state'].message
     assert command.torque_reduction_nm == 0.0 and math.isfinite(command.clutch1_pressure_pa)
+
+
+def test_bytes_without_a_stamp_are_rejected_and_counted(node, states):
+    node._on_state(b'\x07\x07\x00\x00')
+    node._on_pedals(b'\x00\x01')
+    assert (node.states_rejected, node.pedals_rejected) == (1, 1) and node.published == []
+    node._on_state(states[0])                               # and the lockstep goes on
+    node._on_pedals(_pedals(PERIOD_NS))
+    assert [ns for ns, _c in node.published] == [PERIOD_NS]
