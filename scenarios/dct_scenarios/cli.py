@@ -181,12 +181,7 @@ def _cmd_run(args):
         progress.end()
         print(f'dct-sim run: {error}', file=sys.stderr)
         return 1
-    progress.end()
-    print('\n'.join(summary.lines()))
-    if summary.interrupted:
-        print('dct-sim run: interrupted; the recording was finished up to there', file=sys.stderr)
-        return 130
-    return 0
+    return _finish_run('run', summary, progress)
 
 
 def _read_for_analysis(command, path):
@@ -371,12 +366,7 @@ def _cmd_resim(args):
             progress.end()
             print(f'dct-sim resim: {error}', file=sys.stderr)
             return 1
-    progress.end()
-    print('\n'.join(summary.lines()))
-    if summary.interrupted:
-        print('dct-sim resim: interrupted; the recording was finished up to there', file=sys.stderr)
-        return 130
-    return 0
+    return _finish_run('resim', summary, progress)
 
 
 def _replay_rate(text):
@@ -429,6 +419,27 @@ def _cmd_replay(args):
     return 130 if tally.interrupted else 0
 
 
+def _add_closed_loop_options(parser, whose):
+    """The options of a command that runs the closed loop: TCU profile, mode and node, progress, logs."""
+    parser.add_argument('--profile', metavar='NAME', help=f'TCU profile, instead of {whose}')
+    parser.add_argument('--mode', metavar='NAME', help=f'TCU mode, instead of {whose}')
+    parser.add_argument('--tcu', metavar='MODULE:CLASS',
+                        help='the TCU node (a module or a .py file, and a Node class or factory); default '
+                             'dct_tcu.tcu_node:TcuNode')
+    parser.add_argument('--quiet', action='store_true', help='no progress line')
+    parser.add_argument('--verbose', action='store_true', help="show the nodes' ROS log messages (INFO and up)")
+
+
+def _finish_run(command, summary, progress):
+    """Print a closed-loop run's summary; exit code 0, or 130 when it was interrupted."""
+    progress.end()
+    print('\n'.join(summary.lines()))
+    if summary.interrupted:
+        print(f'dct-sim {command}: interrupted; the recording was finished up to there', file=sys.stderr)
+        return 130
+    return 0
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog='dct-sim',
@@ -466,14 +477,8 @@ def build_parser():
                     'lockstep) to its end time, recording every topic to MCAP.')
     run.add_argument('scenario', metavar='SCENARIO', help="a name from 'dct-sim list' or a scenario .yaml file")
     run.add_argument('--out', metavar='FILE.mcap', help='the recording (default runs/<scenario>.mcap)')
-    run.add_argument('--profile', metavar='NAME', help="TCU profile, instead of the scenario's tcu_profile")
-    run.add_argument('--mode', metavar='NAME', help="TCU mode, instead of the scenario's tcu_mode")
-    run.add_argument('--tcu', metavar='MODULE:CLASS',
-                     help='the TCU node (a module or a .py file, and a Node class or factory); default '
-                          'dct_tcu.tcu_node:TcuNode')
+    _add_closed_loop_options(run, "the scenario's")
     run.add_argument('--no-record', action='store_true', help='run without writing a recording')
-    run.add_argument('--quiet', action='store_true', help='no progress line')
-    run.add_argument('--verbose', action='store_true', help="show the nodes' ROS log messages (INFO and up)")
     run.set_defaults(func=_cmd_run)
 
     analyze = sub.add_parser(
@@ -530,16 +535,12 @@ def build_parser():
                     '2 a recording or file that cannot be used.')
     resim.add_argument('file', metavar='FILE.mcap', help='the recording to re-simulate')
     resim.add_argument('--out', metavar='NEW.mcap', help='the new recording (default FILE_resim.mcap beside FILE)')
-    resim.add_argument('--profile', metavar='NAME', help="TCU profile, instead of the recorded run's")
-    resim.add_argument('--mode', metavar='NAME', help="TCU mode, instead of the recorded run's")
+    _add_closed_loop_options(resim, "the recorded run's")
     resim.add_argument('--calibration', metavar='FILE.yaml',
                        help="TCU calibration file (tcu.yaml layout), instead of the recorded run's")
-    resim.add_argument('--tcu', metavar='MODULE:CLASS', help='the TCU node (default dct_tcu.tcu_node:TcuNode)')
     resim.add_argument('--scenario-dir', metavar='DIR',
                        help='keep the scenario written from the recording (YAML + CSV) in DIR (default: a '
                             'temporary folder)')
-    resim.add_argument('--quiet', action='store_true', help='no progress line')
-    resim.add_argument('--verbose', action='store_true', help="show the nodes' ROS log messages (INFO and up)")
     resim.set_defaults(func=_cmd_resim)
 
     replay = sub.add_parser(
