@@ -8,7 +8,8 @@ It deliberately has no plant truth such as the clutch lock state: lock-up is det
 The message contract (``dct_msgs_py``) can fill the same dataclass from ``/dct/plant/state`` plus
 ``/dct/driver/pedals``; ``from_plant_state`` does it from the plant core's ``PlantState`` for tests and
 batch runs. Every field is a float, an int, a bool, a str or a tuple of four floats, and has a default, so a
-converter can set them by name.
+converter can set them by name. ``problems()`` names the fields that break a validity rule;
+``is_valid()``, the TCU's per-step check, answers the same from the same rules without building messages.
 
 ``TcuOutput`` is the command of one step; its fields match ``dct_msgs_py.conversions.TcuCommand`` and the
 plant's ``PlantInputs`` field for field (``clutch1_pressure_pa`` ... ``torque_reduction_nm``).
