@@ -43,13 +43,17 @@ $(STAMP): requirements.txt $(PACKAGE_FILES)
 	touch $@
 
 # The paper's WOT drive and its three 1-2 pressure profiles, closed loop (plant, TCU, driver, recorder);
-# the recordings stay in runs/.
+# the recordings stay in runs/, the WOT drive's figures and report in runs/paper_wot/, the three
+# profiles on one axis (the paper's Fig. 11) in runs/fig11_upshift_12/.
 DEMO_SCENARIOS := paper_wot paper_upshift_12_optimal paper_upshift_12_high paper_upshift_12_low
 
 demo: $(STAMP)
 	@for scenario in $(DEMO_SCENARIOS); do \
 		$(VENV)/bin/dct-sim run $$scenario --out runs/$$scenario.mcap --quiet || exit $$?; \
 	done
+	$(VENV)/bin/dct-sim analyze runs/paper_wot.mcap --plots runs/paper_wot
+	$(VENV)/bin/dct-sim compare runs/paper_upshift_12_optimal.mcap runs/paper_upshift_12_high.mcap \
+		runs/paper_upshift_12_low.mcap --plots runs/fig11_upshift_12
 
 test: $(STAMP)
 	$(VPY) -m pytest $(PYTEST_ARGS)

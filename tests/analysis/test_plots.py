@@ -326,3 +326,16 @@ def test_comparison_of_the_second_occurrence(tmp_path):
         ['compare_overview.png']
     with pytest.raises(ValueError, match='have no upshift 1→2 number 3'):
         plots.write_comparison_plots(runs, tmp_path / 'third', events=[('upshift', 1, 2)], occurrence=3)
+
+
+def test_a_long_comparison_title_is_wrapped_on_the_figure_and_kept_whole_in_the_png(tmp_path):
+    from PIL import Image
+
+    from dct_scenarios.analysis import plots
+
+    title = 'Upshift 1→2: ' + ', '.join(f'paper_upshift_12_profile_{k} at 4.28 s' for k in range(3))
+    figure, _axes = plots._new_figure(1, title)
+    assert '\n' in figure.get_suptitle() and all(len(line) <= plots.TITLE_WIDTH
+                                                 for line in figure.get_suptitle().split('\n'))
+    with Image.open(plots._save(figure, tmp_path / 'long.png')) as image:
+        assert image.text['Title'] == title

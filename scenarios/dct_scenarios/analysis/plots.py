@@ -28,6 +28,7 @@ carries its figure title as the PNG text ``Title`` (the report's captions).
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,7 @@ DEFAULT_MAX_SHIFT_FIGURES = 12
 PRE_S = 0.5                                     # shown before an event's start
 POST_S = metrics.SETTLE_S + metrics.SETTLED_S   # shown after lock-up: what the metrics look at
 DPI = 100
+TITLE_WIDTH = 90                 # characters per title line at the 9 inch figure width
 
 MPS_TO_KMH = 3.6
 RADPS_TO_RPM = 60.0 / (2.0 * math.pi)
@@ -78,7 +80,8 @@ def _new_figure(rows, title, height_per_row=2.3, width=9.0):
     figure = Figure(figsize=(width, 0.9 + height_per_row * rows), dpi=DPI, layout='constrained')
     FigureCanvasAgg(figure)
     axes = figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
-    figure.suptitle(title, parse_math=False)       # scenario names and labels are shown as written
+    # Shown as written (no mathtext), on as many lines as a long list of run names needs.
+    figure.suptitle(textwrap.fill(title, TITLE_WIDTH), parse_math=False)
     for ax in axes:
         ax.grid(True, alpha=0.3)
     return figure, axes
@@ -90,7 +93,7 @@ def _literal(text):
 
 
 def _save(figure, path):
-    figure.savefig(path, format='png', metadata={'Title': figure.get_suptitle()})
+    figure.savefig(path, format='png', metadata={'Title': figure.get_suptitle().replace('\n', ' ')})
     return Path(path)
 
 
