@@ -14,6 +14,8 @@ setup(
         ('share/' + package_name, ['package.xml']),
         # Scenario files and their CSV tables; globbed so files added later are picked up.
         ('share/' + package_name + '/scenarios', sorted(glob('scenarios/*.yaml') + glob('scenarios/*.csv'))),
+        # Example regression-gate files for dct-sim compare.
+        ('share/' + package_name + '/gates', sorted(glob('gates/*.yaml'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -155,6 +155,9 @@ def test_colcon_install_layout(colcon_install):
         .glob('*.yaml'))
     assert installed_configs == source_configs
     assert (colcon_install / 'dct_scenarios' / 'lib' / 'dct_scenarios' / 'dct-sim').is_file()
+    gates = colcon_install / 'dct_scenarios' / 'share' / 'dct_scenarios' / 'gates'
+    assert sorted(p.name for p in gates.glob('*.yaml')) == sorted(
+        p.name for p in (REPO / 'scenarios' / 'gates').glob('*.yaml'))
 
 
 def _resolve_like_ros2_run(sourced_env, monkeypatch, package, executable):
