@@ -103,6 +103,9 @@ _NAMESPACE = {'_finite': _finite, '_sleeve_positions_ok': _sleeve_positions_ok, 
 
 
 class _Rule:
+    """One validity rule: ``test`` (source, for ``is_valid``), ``ok(value)`` (the same, compiled) and
+    ``message``."""
+
     def __init__(self, test: str, message: str) -> None:
         self.test = test                             # expression in v
         self.message = message                       # str.format with name and value

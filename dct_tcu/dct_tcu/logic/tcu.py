@@ -287,7 +287,8 @@ class Tcu:
                            f'{shaft} shaft {speed:.1f} rad/s, gear {gear} expects {expected:.1f} rad/s')
         holding = clutch_of(self.gear) if self.state == DRIVE and self.gear != NEUTRAL else 0
         for clutch, shaft, speed in ((1, 'odd', odd_speed), (2, 'even', even_speed)):
-            if plausibility.clutch_lock(clutch, engine, speed, holding == clutch, now) and slip_fault(clutch) not in active:
+            slipping = plausibility.clutch_lock(clutch, engine, speed, holding == clutch, now)
+            if slipping and slip_fault(clutch) not in active:
                 faults.set(slip_fault(clutch), now, f'engine {engine:.1f} rad/s, {shaft} shaft {speed:.1f} rad/s')
 
     def _safe(self, inputs: TcuInputs) -> TcuOutput:
