@@ -18,8 +18,9 @@ plant's ``PlantInputs`` field for field (``clutch1_pressure_pa`` ... ``torque_re
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass, fields
+from operator import attrgetter
+from typing import Callable
 
 from .gears import engaged_gears
 
@@ -70,12 +71,28 @@ class TcuInputs:
         return [rule.message.format(name=name, value=value) for name, rule in _CHECKS
                 if not rule.ok(value := getattr(self, name))]
 
-    # is_valid(self) -> bool, true exactly when problems() is empty, is compiled from the same rules below
-    # (_compile_is_valid): the TCU's per-step check, which builds no message.
+    def is_valid(self) -> bool:
+        """True exactly when ``problems()`` is empty; cheap, no message is built (the TCU's per-step check)."""
+        for values, all_ok in _SCREEN:
+            if not all_ok(values(self)):
+                return False
+        return True
 
 
 def _finite(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _all_finite(values) -> bool:
+    """``_finite`` of every value. Plain floats (what the decoders produce) are checked by one sum: a sum
+    of floats is finite only if every term is (inf and nan propagate); an overflowing sum, another type or
+    a bad value falls back to the value-by-value test."""
+    if _PLAIN_FLOAT.issuperset(map(type, values)) and math.isfinite(sum(values)):
+        return True
+    return all(map(_finite, values))
+
+
+_PLAIN_FLOAT = frozenset({float})
 
 
 def _sleeve_positions_ok(value) -> bool:
@@ -88,45 +105,30 @@ def _sleeve_positions_ok(value) -> bool:
     return all(_finite(v) and -1.5 <= v <= 1.5 for v in value)
 
 
-_PLAIN_FLOAT = frozenset({float})
-
-
-# ------------------------------------------------------------------------------- validity rules
-# A rule is a Python expression in ``v``, true for a good value, and the message for a bad one; each is
-# written once. ``problems()`` evaluates a rule as a function of one field. ``is_valid()`` is every rule
-# compiled into one function at import (``_compile_is_valid``): no Python call per field. The TCU checks
-# every sample, and a call per field cost more than the whole rest of the check. The expressions test a
-# plain float (what the decoders produce) first, by comparisons only -- a comparison with nan is false,
-# and +-inf lie outside +-MAX_FLOAT -- and fall back to ``_finite`` for anything else.
-_NAMESPACE = {'_finite': _finite, '_sleeve_positions_ok': _sleeve_positions_ok, 'MAX_FLOAT': sys.float_info.max,
-              'SELECTOR_POSITIONS': SELECTOR_POSITIONS, 'inf': math.inf}
-
-
+@dataclass(frozen=True)
 class _Rule:
-    """One validity rule: ``test`` (source, for ``is_valid``), ``ok(value)`` (the same, compiled) and
-    ``message``."""
+    """One validity rule: what a good value is, and the message of a bad one (str.format: name, value).
 
-    def __init__(self, test: str, message: str) -> None:
-        self.test = test                             # expression in v
-        self.message = message                       # str.format with name and value
-        self.ok = eval(f'lambda v: {test}', _NAMESPACE)
+    A range rule has its ``bounds``; its ``ok`` holds inside them and for a non-number (which the field's
+    own rule reports: one message per bad value)."""
+
+    ok: Callable[[object], bool]
+    message: str
+    bounds: tuple[float, float] | None = None
 
 
 def _range_rule(low: float, high: float, message: str) -> _Rule:
-    """Inside [low, high]; a non-number passes (its field's own rule reports it: one message per value)."""
-    return _Rule(f'type(v) is float and {low!r} <= v <= {high!r} or not _finite(v) or {low!r} <= v <= {high!r}',
-                 message)
+    return _Rule(lambda value: not _finite(value) or low <= value <= high, message, (low, high))
 
 
-_NUMBER = _Rule('type(v) is float and -MAX_FLOAT <= v <= MAX_FLOAT or _finite(v)',
-                '{name}: {value!r} is not a finite number')
+_NUMBER = _Rule(_finite, '{name}: {value!r} is not a finite number')
 _FIELD_RULES = {
-    'selector': _Rule('v in SELECTOR_POSITIONS', 'selector: {value!r} is not one of ' + str(SELECTOR_POSITIONS)),
-    'paddle_up': _Rule('isinstance(v, (bool, int))', '{name}: {value!r} is not a bool'),
-    'sleeve_positions': _Rule('_sleeve_positions_ok(v)',
+    'selector': _Rule(lambda value: value in SELECTOR_POSITIONS,
+                      'selector: {value!r} is not one of ' + str(SELECTOR_POSITIONS)),
+    'paddle_up': _Rule(lambda value: isinstance(value, (bool, int)), '{name}: {value!r} is not a bool'),
+    'sleeve_positions': _Rule(_sleeve_positions_ok,
                               'sleeve_positions: {value!r} is not four finite positions in [-1, 1]'),
-    'pedals_time_s': _Rule('v is None or type(v) is float and -MAX_FLOAT <= v <= MAX_FLOAT or _finite(v)',
-                           'pedals_time_s: {value!r} is not finite'),
+    'pedals_time_s': _Rule(lambda value: value is None or _finite(value), 'pedals_time_s: {value!r} is not finite'),
 }
 _FIELD_RULES['paddle_down'] = _FIELD_RULES['paddle_up']
 _UNIT_RANGE = _range_rule(0.0, 1.0, '{name}: {value!r} is outside [0, 1]')
@@ -138,22 +140,29 @@ _CHECKS = tuple((f.name, _FIELD_RULES.get(f.name, _NUMBER)) for f in fields(TcuI
     ('clutch1_pressure_pa', _PRESSURE_FLOOR), ('clutch2_pressure_pa', _PRESSURE_FLOOR))
 
 
-def _compile_is_valid():
-    """``TcuInputs.is_valid``: the rules of ``_CHECKS`` in order, each on its field, false at the first
-    that fails."""
-    lines = ['def is_valid(self):']
-    for name, rule in _CHECKS:
-        lines += [f'    v = self.{name}', f'    if not ({rule.test}):', '        return False']
-    lines.append('    return True')
-    namespace = dict(_NAMESPACE)
-    exec('\n'.join(lines), namespace)               # noqa: S102 -- source made above from the rule table
-    is_valid = namespace['is_valid']
-    is_valid.__qualname__ = 'TcuInputs.is_valid'
-    is_valid.__doc__ = 'True exactly when ``problems()`` is empty; builds no message (the per-step check).'
-    return is_valid
+def _screen_plan() -> tuple:
+    """``is_valid``'s plan, made from ``_CHECKS`` (so a rule has one definition): (getter, test) pairs.
+
+    First the number fields, all at once: finite (``_all_finite``: one sum), then those with a range rule
+    inside its bounds; then the other rules one field at a time. The check runs every step: a Python call
+    per field is what this saves.
+    """
+    numbers = [name for name, rule in _CHECKS if rule is _NUMBER]
+    ranges = tuple((numbers.index(name), *rule.bounds) for name, rule in _CHECKS if rule.bounds is not None)
+
+    def numbers_ok(values: tuple) -> bool:
+        if not _all_finite(values):
+            return False
+        for index, low, high in ranges:
+            if not low <= values[index] <= high:
+                return False
+        return True
+
+    others = tuple((attrgetter(name), rule.ok) for name, rule in _CHECKS if rule is not _NUMBER and rule.bounds is None)
+    return ((attrgetter(*numbers), numbers_ok), *others)
 
 
-TcuInputs.is_valid = _compile_is_valid()
+_SCREEN = _screen_plan()
 
 
 @dataclass(slots=True)
