@@ -232,6 +232,7 @@ class TcuNode(Node):
         self.input_fault = 'none'           # node-level fault of the last step (status key input_fault)
         self._status_key = None
         self._fault_key = ((), 'none')
+        self._status_token = None
         self._heartbeat_bucket = None
         self._long_wait_warned = False
 
@@ -455,11 +456,16 @@ class TcuNode(Node):
 
     def _after_step(self, ns):
         records = self.tcu.pop_shift_records()
-        status = self.tcu.status()
-        self._publish_status_if_changed(ns, records, status)
-        self._publish_faults_if_changed(ns, status)
-        self._clear_long_wait(ns)
         bucket = ns // self.heartbeat_ns
+        # The core's cheap change token first: most steps change nothing that is published at once, and
+        # building the full status on each of them was a tenth of the node's cost.
+        token = (self.tcu.status_key(), self.input_fault, tuple(self.profiles.values()))
+        if records or token != self._status_token or bucket != self._heartbeat_bucket:
+            self._status_token = token
+            status = self.tcu.status()
+            self._publish_status_if_changed(ns, records, status)
+            self._publish_faults_if_changed(ns, status)
+        self._clear_long_wait(ns)
         if bucket != self._heartbeat_bucket:
             self._heartbeat_bucket = bucket
             self._heartbeat(ns)

@@ -3,6 +3,7 @@ calibration file at start, main() exit codes, and the installed-style executable
 
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -168,6 +169,10 @@ def test_tcu_node_process_answers_ctrl_c_with_exit_code_0(localhost_ros_context,
                                    timeout=20.0, process=process)
         finally:
             observer.destroy_node()
+        # The topics show up before the constructor's last line logs 'TCU ready': Ctrl-C a ready node.
+        deadline = time.monotonic() + 10.0
+        while 'TCU ready' not in err_path.read_text() and time.monotonic() < deadline:
+            time.sleep(0.05)
     finally:
         code = harness.stop_process(process, timeout=10.0)
     assert code == 0, err_path.read_text()[-4000:]
