@@ -12,14 +12,17 @@ For Foxglove, another tool or a TCU under development that should see a recorded
   the messages' simulated times;
 * from a thread of its own, so the pacing does not depend on an executor; the node has no callbacks.
 
-``rate`` 0 publishes as fast as the file is read, every publisher RELIABLE: a subscriber receives every
-message as long as it stays within the publisher's history (1000 messages per topic for the contract's
-topics) and its own depth; one that falls further behind loses the oldest. After the last message the
-node waits (up to :data:`FINAL_ACKNOWLEDGE_S` per topic) until every subscriber has acknowledged everything
-(``Publisher.wait_for_all_acked``), so that nothing is still in flight when the process ends. Waiting for
-acknowledgements *during* the replay, as flow control, was tried and left out: with rmw_fastrtps here each
-wait could take a heartbeat period (3 s), and a subscriber in another process stopped receiving after a
-few such waits (README, "Replay").
+``rate`` 0 publishes as fast as the subscribers take the messages: every publisher is RELIABLE and
+KEEP_ALL, so a message stays in the publisher's history until every reliable subscriber has acknowledged
+it (a KEEP_LAST history would overwrite it), ``publish`` waits while that history is full, and after the
+last message the node waits, without a time limit, until every subscriber has acknowledged everything
+(``Publisher.wait_for_all_acked``) or has gone. A KEEP_ALL subscriber in another process then receives
+every message; one with a KEEP_LAST history (the contract's, 1000 messages) still loses the oldest when
+its process takes them more than that behind, because DDS acknowledges a message when it reaches the
+subscriber's history, not when the subscriber takes it (README, "Replay", with the numbers). Paced
+rates keep the contract's QoS and wait at most :data:`FINAL_ACKNOWLEDGE_S` per topic. Waiting for
+acknowledgements *during* the replay (every N messages) was tried and left out: a subscriber here
+acknowledges on the writer's heartbeat, so each wait took about one heartbeat period (3 s).
 
 Before the first message the node waits until every topic it publishes has ``wait_for_subscribers``
 matched subscriptions (0: start at once): a subscriber that has not matched yet misses what is sent
@@ -38,6 +41,7 @@ import threading
 import time
 import warnings
 
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.task import Future
 
@@ -47,6 +51,8 @@ from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, r
 from .analysis.reader import RecordingError, TruncatedRecordingWarning
 from .replay_schedule import (AS_FAST_AS_POSSIBLE, ReplayOptionError, ReplaySchedule, ReplayTally, open_recording,
                               play)
+
+RCLError = rclpy_implementation.RCLError
 
 NODE_NAME = 'dct_replay'
 SUBSCRIBER_POLL_S = 0.05
@@ -58,7 +64,7 @@ PARAMETERS = {
     'file': ('', dict(description='The MCAP recording to replay. Required.', read_only=True)),
     'rate': (1.0, dict(
         description='Simulated seconds per wall second (2.0: twice as fast); 0: as fast as the subscribers '
-                    'read (unpaced).', read_only=True, float_range=(0.0, 1e6))),
+                    'take the messages (unpaced, KEEP_ALL).', read_only=True, float_range=(0.0, 1e6))),
     'topics': (None, dict(description='Topics to replay; not set: all of the recording.', read_only=True)),
     'start_offset_s': (0.0, dict(description='Simulated seconds skipped from the first message on.',
                                  read_only=True, float_range=(0.0, 1e9))),
@@ -86,18 +92,31 @@ def _message_class(type_name, topic):
                                        '(leave the topic out with the topics parameter / --topics)') from None
 
 
-def _publisher_qos(topic, recorded, as_fast):
-    """The contract's profile for its topics; the recorded one (RELIABLE when unpaced) for any other."""
+def _publisher_qos(topic, recorded, unpaced):
+    """The contract's profile for its topics, the recorded one for any other; unpaced: RELIABLE, KEEP_ALL.
+
+    KEEP_ALL when unpaced so that a message no subscriber has acknowledged yet is never overwritten (a
+    KEEP_LAST history drops the oldest): when the history is full of them, ``publish`` fails and is
+    repeated (:meth:`ReplayNode._publish`) until the subscribers have caught up.
+    """
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     if topic in topics.TOPIC_TYPES:
-        return qos.qos_for(topic)
-    reliable = recorded is None or recorded.reliable or as_fast
-    transient_local = recorded is not None and recorded.transient_local
+        profile = qos.qos_for(topic)
+        transient_local = profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    else:
+        transient_local = recorded is not None and recorded.transient_local
+    durability = DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE
+    if unpaced:
+        return QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=durability)
+    if topic in topics.TOPIC_TYPES:
+        return profile
+    reliable = recorded is None or recorded.reliable
     depth = (recorded.depth if recorded is not None else None) or qos.LOCKSTEP_DEPTH
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE)
+                      durability=durability)
 
 
 class ReplayNode(Node):
@@ -148,13 +167,13 @@ class ReplayNode(Node):
         for text in source.warnings:
             self.get_logger().warning(text)
         self.recording_path = source.path
-        as_fast = self.replay_rate == AS_FAST_AS_POSSIBLE
+        self.unpaced = self.replay_rate == AS_FAST_AS_POSSIBLE
         self.publishers_by_topic = {}
         for topic, type_name in self.schedule.topics.items():
             recorded = source.topics.get(topic)
             self.publishers_by_topic[topic] = self.create_publisher(
                 _message_class(type_name, topic), topic,
-                _publisher_qos(topic, recorded.qos if recorded is not None else None, as_fast))
+                _publisher_qos(topic, recorded.qos if recorded is not None else None, self.unpaced))
         self.wait_for_subscribers = get('wait_for_subscribers').value
         self._acknowledge_timeout = Duration(seconds=ACKNOWLEDGE_POLL_S)
         self.tally = ReplayTally()
@@ -165,7 +184,7 @@ class ReplayNode(Node):
         self._done = threading.Event()
         self.get_logger().info(
             f'replaying {self.recording_path}: {", ".join(self.schedule.topics)} at '
-            + ('unpaced' if as_fast else f'rate {self.replay_rate:g}')
+            + ('unpaced' if self.unpaced else f'rate {self.replay_rate:g}')
             + (', /clock made from the stamps' if self.schedule.synthesized_clock else ''))
         self._thread = threading.Thread(target=self._run, name='dct_replay player', daemon=True)
         self._thread.start()
@@ -176,7 +195,17 @@ class ReplayNode(Node):
                    for p in self.publishers_by_topic.values())
 
     def _publish(self, topic, data):
-        self.publishers_by_topic[topic].publish(data)
+        publisher = self.publishers_by_topic[topic]
+        while True:
+            try:
+                publisher.publish(data)
+                return
+            except RCLError:
+                # Unpaced, a KEEP_ALL history full of messages a subscriber has not acknowledged makes Fast DDS
+                # block for its max_blocking_time (100 ms) and rmw_fastrtps report "cannot publish data": this
+                # is the flow control, publish again. Without a subscriber nothing can fill it: a real error.
+                if not self.unpaced or publisher.get_subscription_count() == 0 or self._stop.is_set():
+                    raise
 
     def _wait_until(self, deadline) -> bool:
         delay = deadline - time.monotonic()
@@ -185,15 +214,21 @@ class ReplayNode(Node):
         return not self._stop.is_set()
 
     def _acknowledge(self, topic) -> bool:
+        """Wait until ``topic``'s subscribers have everything: unpaced until they have or are gone (losing
+        nothing is the point of KEEP_ALL), paced at most FINAL_ACKNOWLEDGE_S. False when stopped."""
         publisher = self.publishers_by_topic[topic]
         deadline = time.monotonic() + FINAL_ACKNOWLEDGE_S
         while not self._stop.is_set():
             if publisher.wait_for_all_acked(self._acknowledge_timeout):
                 return True
-            if time.monotonic() > deadline:
-                self.get_logger().warning(f'{topic}: not every subscriber acknowledged the last messages within '
-                                          f'{FINAL_ACKNOWLEDGE_S:g} s')
-                return True
+            if deadline is not None and time.monotonic() > deadline:
+                if not self.unpaced:
+                    self.get_logger().warning(f'{topic}: not every subscriber acknowledged the last messages '
+                                              f'within {FINAL_ACKNOWLEDGE_S:g} s')
+                    return True
+                self.get_logger().warning(f'{topic}: waiting for {publisher.get_subscription_count()} '
+                                          'subscribers to take the rest of the replay (Ctrl-C stops)')
+                deadline = None
         return False
 
     def _run(self):

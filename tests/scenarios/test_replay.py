@@ -6,6 +6,7 @@ the mcap library on its own (tests/scenarios/recordings.py), never from the repl
 
 import itertools
 import os
+import re
 import signal
 import struct
 import subprocess
@@ -29,6 +30,8 @@ from .recordings import by_topic_bytes, read_with_mcap
 
 MS = 1_000_000
 DRIVE_S = 2.0
+LONG_DRIVE_S = 60.0               # 6000 steps a topic: more than a subscriber's history takes in at once
+SLOW_SUBSCRIBER_S = 0.0002        # what the slow subscriber spends on each message: far slower than an unpaced replay
 
 
 # ----------------------------------------------------------------------------------- helpers
@@ -65,20 +68,29 @@ def _items(path, **options):
     return list(ReplaySchedule(open_recording(path), **options))
 
 
-@pytest.fixture(scope='module')
-def drive_recording(tmp_path_factory):
-    """A 2 s closed-loop drive with the stand-in TCU (every topic of the contract), recorded."""
+def _record_drive(folder, end_time_s):
     from dct_scenarios.runner import run_scenario
 
     from .conftest import SHORT_DRIVE
     from .standin_tcu import StandInTcu
 
-    folder = tmp_path_factory.mktemp('replay')
-    scenario = folder / 'replay_drive.yaml'
-    scenario.write_text(SHORT_DRIVE.replace('end_time_s: 0.8', f'end_time_s: {DRIVE_S}'))
-    path = folder / 'replay_drive.mcap'
+    scenario = folder / f'replay_drive_{end_time_s:g}s.yaml'
+    scenario.write_text(SHORT_DRIVE.replace('end_time_s: 0.8', f'end_time_s: {end_time_s}'))
+    path = folder / f'replay_drive_{end_time_s:g}s.mcap'
     run_scenario(scenario, path, tcu_factory=StandInTcu)
     return path
+
+
+@pytest.fixture(scope='module')
+def drive_recording(tmp_path_factory):
+    """A 2 s closed-loop drive with the stand-in TCU (every topic of the contract), recorded."""
+    return _record_drive(tmp_path_factory.mktemp('replay'), DRIVE_S)
+
+
+@pytest.fixture(scope='module')
+def long_drive_recording(tmp_path_factory):
+    """The same drive for 60 s: more messages per topic than a subscriber's history takes in at once."""
+    return _record_drive(tmp_path_factory.mktemp('replay_long'), LONG_DRIVE_S)
 
 
 def _recorded(path):
@@ -90,12 +102,13 @@ def _recorded(path):
 class _Witness:
     """Raw subscribers on every topic of the contract in one node; arrival times per topic."""
 
-    def __init__(self, context, profile=None):
+    def __init__(self, context, profile=None, delay_s=0.0):
         import rclpy
 
         self.node = rclpy.create_node('replay_witness', context=context)
         self.received = defaultdict(list)
         self.arrivals = defaultdict(list)
+        self.delay_s = delay_s            # time taken per message, to be a subscriber slower than the replay
         for topic in topics.TOPIC_TYPES:
             self.node.create_subscription(topics.message_type(topic), topic, self._tap(topic),
                                           profile or qos.qos_for(topic), raw=True)
@@ -104,6 +117,8 @@ class _Witness:
         def tap(data):
             self.received[topic].append(data)
             self.arrivals[topic].append(time.monotonic())
+            if self.delay_s:
+                time.sleep(self.delay_s)
         return tap
 
     def count(self):
@@ -403,6 +418,60 @@ def test_unpaced_replay_delivers_everything_to_a_keep_all_subscriber(drive_recor
     assert replay.tally.wall_s < DRIVE_S                # not paced: well under the drive's 2 s
 
 
+class _FullHistoryPublisher:
+    """A publisher whose history is full ``full_for`` times: publish fails as rmw_fastrtps makes it fail."""
+
+    def __init__(self, full_for, subscribers):
+        self.full_for, self.subscribers, self.published = full_for, subscribers, []
+
+    def publish(self, data):
+        from dct_scenarios.replay_node import RCLError
+
+        if self.full_for:
+            self.full_for -= 1
+            raise RCLError('Failed to publish: cannot publish data')
+        self.published.append(data)
+
+    def get_subscription_count(self):
+        return self.subscribers
+
+
+@pytest.mark.parametrize('rate', [0.0, 1.0])
+def test_unpaced_publish_waits_out_a_full_history_while_a_subscriber_is_matched(drive_recording, ros_context, rate):
+    from dct_scenarios.replay_node import RCLError
+
+    replay = _replay_node(ros_context, drive_recording, rate=rate, wait_for_subscribers=1)    # never starts
+    try:
+        replay.publishers_by_topic[topics.CLOCK] = waiting = _FullHistoryPublisher(full_for=3, subscribers=1)
+        if rate == 0.0:
+            replay._publish(topics.CLOCK, b'tick')
+            assert waiting.published == [b'tick'] and waiting.full_for == 0
+        else:                                     # paced: the contract's KEEP_LAST, a failure is an error
+            with pytest.raises(RCLError):
+                replay._publish(topics.CLOCK, b'tick')
+        replay.publishers_by_topic[topics.CLOCK] = alone = _FullHistoryPublisher(full_for=1, subscribers=0)
+        with pytest.raises(RCLError):             # nobody to wait for: a real error
+            replay._publish(topics.CLOCK, b'tick')
+        assert alone.published == []
+    finally:
+        replay.destroy_node()
+
+
+def test_unpaced_publishers_are_keep_all_and_paced_ones_keep_the_contract(drive_recording, ros_context):
+    from rclpy.qos import HistoryPolicy, ReliabilityPolicy
+
+    for rate, history in ((0.0, HistoryPolicy.KEEP_ALL), (1.0, HistoryPolicy.KEEP_LAST)):
+        replay = _replay_node(ros_context, drive_recording, rate=rate, wait_for_subscribers=1)
+        try:
+            for topic, publisher in replay.publishers_by_topic.items():
+                offered = publisher.qos_profile
+                assert (offered.history, offered.reliability) == (history, ReliabilityPolicy.RELIABLE), topic
+                if rate:
+                    assert offered.depth == qos.qos_for(topic).depth, topic
+        finally:
+            replay.destroy_node()
+
+
 def test_the_node_refuses_what_it_cannot_replay(tmp_path, ros_context):
     from dct_scenarios.replay_node import ReplayConfigurationError
 
@@ -432,11 +501,12 @@ def _padded(data):
     return data + b'\x00' * (-len(data) % 4)
 
 
-def _receive_from_process(context, command, expected, env, timeout_s=60.0):
-    """Start ``command``, receive with a witness until ``expected`` messages arrived and it exited."""
+def _receive_from_process(context, command, expected, env, timeout_s=60.0, witness=None):
+    """Start ``command``, receive with ``witness`` (default: the contract's QoS) until ``expected`` messages
+    arrived and it exited."""
     from dct_msgs_py.node_support import make_executor
 
-    witness = _Witness(context)
+    witness = witness or _Witness(context)
     executor = make_executor(context)
     executor.add_node(witness.node)
     process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -465,6 +535,28 @@ def test_dct_sim_replay_in_another_process_is_seen_here(drive_recording, localho
     for topic in recorded:
         assert witness.received[topic] == [_padded(d) for d in recorded[topic]], topic
     assert f'rate 4): {expected} messages' in out and f'{topics.PLANT_STATE} 200' in out
+
+
+def test_unpaced_replay_in_another_process_gives_a_slow_keep_all_subscriber_every_message(long_drive_recording,
+                                                                                        localhost_ros_context):
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    recorded, _clocks = _recorded(long_drive_recording)
+    expected = sum(map(len, recorded.values()))
+    assert len(recorded[topics.PLANT_STATE]) > qos.LOCKSTEP_DEPTH      # a KEEP_LAST publisher would overwrite
+    keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+    witness = _Witness(localhost_ros_context, keep_all, delay_s=SLOW_SUBSCRIBER_S)
+    command = [os.path.join(os.path.dirname(sys.executable), 'dct-sim'), 'replay', str(long_drive_recording),
+               '--rate', 'max', '--wait-for-subscribers', '1', '--quiet']
+    code, out, err, witness = _receive_from_process(localhost_ros_context, command, expected,
+                                                    harness.multiprocess_env(), witness=witness)
+    assert code == 0, err
+    for topic in recorded:
+        assert witness.received[topic] == [_padded(d) for d in recorded[topic]], topic
+    sent_in_s = float(re.search(r'simulated in ([0-9.]+) s wall', out).group(1))
+    arrivals = sorted(itertools.chain.from_iterable(witness.arrivals.values()))
+    assert arrivals[-1] - arrivals[0] > 2 * sent_in_s       # the subscriber did fall behind the replay
 
 
 def test_replay_node_main_as_ros2_run_starts_it(drive_recording, localhost_ros_context, tmp_path):
