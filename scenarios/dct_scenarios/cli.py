@@ -370,7 +370,7 @@ def _cmd_resim(args):
 
 
 def _replay_rate(text):
-    """``--rate``: a number >= 0, or ``max`` (= 0, unpaced: as fast as the file is read)."""
+    """``--rate``: a number >= 0, or ``max`` (= 0, unpaced: as fast as the subscribers take the messages)."""
     if text.strip().lower() == 'max':
         return 0.0
     try:
@@ -552,7 +552,7 @@ def build_parser():
     replay.add_argument('file', metavar='FILE.mcap')
     replay.add_argument('--rate', type=_replay_rate, default=1.0, metavar='X',
                         help="simulated seconds per wall second (default 1); 0 or 'max': unpaced, as fast as "
-                             'the file is read')
+                             'the subscribers take the messages (KEEP_ALL)')
     replay.add_argument('--topics', nargs='+', metavar='T', help='replay only these topics (default all)')
     replay.add_argument('--start-offset', type=_non_negative_seconds, default=0.0, metavar='S',
                         help='skip the first S seconds of simulated time')
