@@ -226,8 +226,8 @@ class ReplayNode(Node):
                     self.get_logger().warning(f'{topic}: not every subscriber acknowledged the last messages '
                                               f'within {FINAL_ACKNOWLEDGE_S:g} s')
                     return True
-                self.get_logger().warning(f'{topic}: waiting for {publisher.get_subscription_count()} '
-                                          'subscribers to take the rest of the replay (Ctrl-C stops)')
+                self.get_logger().warning(f'{topic}: waiting until its {publisher.get_subscription_count()} '
+                                          'subscriber(s) have acknowledged the rest of the replay (Ctrl-C stops)')
                 deadline = None
         return False
 
