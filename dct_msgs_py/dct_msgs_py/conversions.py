@@ -30,7 +30,7 @@ import dataclasses
 import math
 from array import array
 from dataclasses import dataclass
-from operator import attrgetter
+from operator import attrgetter, itemgetter
 
 from . import cdr
 from . import rows as R
@@ -186,20 +186,22 @@ def _build_state_encoder():
 
 
 _STATE_GETTER, (_STATE_POSITION_SRC, _STATE_VELOCITY_SRC, _STATE_EFFORT_SRC) = _build_state_encoder()
+# One C-level gather per slot: the plant publishes a state every control step.
+_STATE_POSITIONS, _STATE_VELOCITIES, _STATE_EFFORTS = (
+    itemgetter(*_STATE_POSITION_SRC), itemgetter(*_STATE_VELOCITY_SRC), itemgetter(*_STATE_EFFORT_SRC))
 _STATE_ROWS_LIST = list(R.PLANT_STATE_ROWS)
 _N_SLEEVES = len(R.SLEEVES)
 
 
 def plant_state_arrays(state) -> tuple:
-    """PlantState -> the ``(position, velocity, effort)`` arrays of its rows (``rows.PLANT_STATE_ROWS``)."""
+    """PlantState -> the ``(position, velocity, effort)`` values of its rows (``rows.PLANT_STATE_ROWS``),
+    three tuples of floats."""
     positions, phases = state.sleeve_positions, state.sleeve_phases
     if len(positions) != _N_SLEEVES or len(phases) != _N_SLEEVES:
         raise ValueError(f'plant state: expected {_N_SLEEVES} sleeves {R.SLEEVES}, got positions '
                          f'{positions!r} and phases {phases!r}')
-    source = [*_STATE_GETTER(state), *positions, *phases, 0.0]
-    get = source.__getitem__
-    return (array('d', map(get, _STATE_POSITION_SRC)), array('d', map(get, _STATE_VELOCITY_SRC)),
-            array('d', map(get, _STATE_EFFORT_SRC)))
+    source = (*_STATE_GETTER(state), *positions, *phases, 0.0)
+    return _STATE_POSITIONS(source), _STATE_VELOCITIES(source), _STATE_EFFORTS(source)
 
 
 def plant_state_to_joint_state(state, stamp_ns: int, msg=None):
