@@ -369,27 +369,26 @@ def _cmd_resim(args):
     return _finish_run('resim', summary, progress)
 
 
-def _replay_rate(text):
-    """``--rate``: a number >= 0, or ``max`` (= 0, unpaced: as fast as the subscribers take the messages)."""
-    if text.strip().lower() == 'max':
-        return 0.0
-    try:
-        rate = float(text)
-    except ValueError:
-        rate = float('nan')
-    if not 0.0 <= rate < float('inf'):
-        raise argparse.ArgumentTypeError(f"value {text!r} is not a number >= 0 or 'max'")
-    return rate
-
-
-def _non_negative_seconds(text):
+def _non_negative(text, what):
+    """A finite number >= 0 from an option's text, or the argparse error naming the value."""
     try:
         value = float(text)
     except ValueError:
         value = float('nan')
     if not 0.0 <= value < float('inf'):
-        raise argparse.ArgumentTypeError(f'{text!r} is not a number of seconds >= 0')
+        raise argparse.ArgumentTypeError(f'{text!r} is not {what}')
     return value
+
+
+def _replay_rate(text):
+    """``--rate``: a number >= 0, or ``max`` (= 0, unpaced: as fast as the subscribers take the messages)."""
+    if text.strip().lower() == 'max':
+        return 0.0
+    return _non_negative(text, "a number >= 0 or 'max'")
+
+
+def _non_negative_seconds(text):
+    return _non_negative(text, 'a number of seconds >= 0')
 
 
 def _cmd_replay(args):

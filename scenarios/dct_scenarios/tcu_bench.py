@@ -21,7 +21,8 @@ import statistics
 import sys
 import time
 
-from dct_plant.model.plant import DctPlant, InitialConditions, PlantInputs
+from dct_msgs_py import conversions as conv
+from dct_plant.model.plant import DctPlant, InitialConditions
 
 from .driver import Driver, drive_gear, is_shifting
 from .plant_drive import CONTROL_PERIOD_S
@@ -87,11 +88,7 @@ def closed_loop(scenario, tcu=None, duration_s: float | None = None, step_ns: li
         tcu.status()
         if step_ns is not None:
             step_ns.append(clock() - begin)
-        plant.set_inputs(PlantInputs(throttle=pedals.throttle, brake=pedals.brake, grade_rad=pedals.grade_rad,
-                                     clutch1_pressure_pa=out.clutch1_pressure_pa,
-                                     clutch2_pressure_pa=out.clutch2_pressure_pa,
-                                     odd_gear_target=out.odd_gear_target, even_gear_target=out.even_gear_target,
-                                     torque_reduction_nm=out.torque_reduction_nm))
+        plant.set_inputs(conv.plant_inputs(pedals, out))
         plant.advance(CONTROL_PERIOD_S)
     return tcu
 

@@ -9,7 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from dct_plant.model.parameters import load_parameters
-from dct_plant.model.plant import DctPlant, InitialConditions, PlantInputs
+from dct_msgs_py import conversions as conv
+from dct_plant.model.plant import DctPlant, InitialConditions
 from dct_tcu.logic import Tcu, from_plant_state
 
 PERIOD_S = 0.01
@@ -80,11 +81,7 @@ def drive(tcu: Tcu, plant: DctPlant, pedals, duration_s: float, trace: Trace | N
                         out.clutch1_pressure_pa, out.clutch2_pressure_pa, out.torque_reduction_nm,
                         status.gear, status.state, status.shift_phase, status.engage_state, p.throttle, p.brake)
         trace.samples.append(sample)
-        plant.set_inputs(PlantInputs(throttle=p.throttle, brake=p.brake, grade_rad=p.grade_rad,
-                                     clutch1_pressure_pa=out.clutch1_pressure_pa,
-                                     clutch2_pressure_pa=out.clutch2_pressure_pa,
-                                     odd_gear_target=out.odd_gear_target, even_gear_target=out.even_gear_target,
-                                     torque_reduction_nm=out.torque_reduction_nm))
+        plant.set_inputs(conv.plant_inputs(p, out))
         plant.advance(PERIOD_S)
         if stop is not None and stop(sample):
             break
