@@ -1,4 +1,4 @@
-"""MCAP recording as rosbag2 writes it, from a writer thread: the file side of the recorder.
+"""MCAP recording as rosbag2 writes it, from a writer process: the file side of the recorder.
 
 Plain Python (the ``mcap`` writer), no rclpy; the node that subscribes is
 :mod:`dct_scenarios.recorder_node`.
@@ -18,75 +18,46 @@ The file follows the MCAP ``ros2`` profile:
   compressed (zstd by default, or lz4), with message indexes, statistics, summary and CRCs of every
   chunk, of the data section and of the summary.
 
-Threads. :meth:`McapRecorder.write` only appends ``(channel, bytes, log time)`` to a deque (thread
-safe, no lock, no wake-up): the caller -- a subscription callback inside the lockstep -- never waits
-for the file. A writer thread drains the deque every few milliseconds and does the MCAP work;
-compression and the file writes release the GIL and run on the second core.
+Threads and processes. :meth:`McapRecorder.write` only appends ``(channel, bytes, log time)`` to a
+deque (thread safe, no lock, no wake-up): the caller -- a subscription callback inside the lockstep --
+never waits for the file. A sender thread takes what has queued every few milliseconds and hands it,
+pickled, to a writer process (:mod:`dct_scenarios.mcap_writer`, started with the recorder, in its own
+session so that a Ctrl-C in the terminal reaches only the recording process), which does all the MCAP
+work on the other core under its own GIL: in this process that work held the GIL for about a tenth of
+each lockstep step.
 
-Crash safety. The file is written in place, unbuffered: every finished chunk is in the operating
-system's hands as soon as it is written, so after a SIGKILL every chunk written before stays readable
-by a sequential reader (at most ``flush_period_s`` of wall time is lost). :meth:`close` (also on SIGINT
+Crash safety. The writer process writes the file in place, unbuffered: every finished chunk is in the
+operating system's hands as soon as it is written. When the recording process dies (even by SIGKILL)
+the writer sees its input end and finishes the file with what it was sent (at most the last few
+milliseconds are lost); if the writer is killed too, every chunk written before stays readable by a
+sequential reader (at most ``flush_period_s`` of wall time is lost). :meth:`close` (also on SIGINT
 through the node or the runner) writes the last chunk, the summary and the footer.
 """
 
 from __future__ import annotations
 
+import os
+import pickle
+import struct
+import subprocess
+import sys
 import threading
 import time
 from collections import deque
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from mcap.writer import CompressionType, Writer
-
 from . import message_definitions as defs
-from dct_msgs_py.cdr import stamp_ns
+from .mcap_writer import COMPRESSIONS
 
-COMPRESSIONS = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4, 'none': CompressionType.NONE}
 DEFAULT_CHUNK_SIZE = 1024 * 1024
 DEFAULT_FLUSH_PERIOD_S = 1.0
 POLL_S = 0.005
-_CONTROL = 0                     # channel id 0 in the queue: a callable to run in the writer thread
-
-
-def _library() -> str:
-    try:
-        ours = version('dct_scenarios')
-    except PackageNotFoundError:
-        ours = 'source'
-    try:
-        theirs = version('mcap')
-    except PackageNotFoundError:
-        theirs = '?'
-    return f'dct_scenarios recorder {ours} (mcap-python {theirs})'
+_CONTROL = 0                     # channel id 0 in the queue: a command for the writer process
+_LENGTH = struct.Struct('<I')
 
 
 class RecorderError(RuntimeError):
     """The recording cannot be written (the message names the file and the cause)."""
-
-
-class _UnbufferedFile:
-    """The output stream: every write goes to the operating system at once (no user-space buffer)."""
-
-    def __init__(self, path: Path):
-        self._file = open(path, 'wb', buffering=0)   # noqa: SIM115 -- closed by McapRecorder.close
-
-    def write(self, data) -> int:
-        view = memoryview(data)
-        total = len(view)
-        while view:
-            written = self._file.write(view)
-            view = view[written:]
-        return total
-
-    def tell(self) -> int:
-        return self._file.tell()
-
-    def flush(self) -> None:
-        pass
-
-    def close(self) -> None:
-        self._file.close()
 
 
 def _qos_duration(duration) -> dict:
@@ -133,26 +104,25 @@ class McapRecorder:
         self.path = Path(path)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._stream = _UnbufferedFile(self.path)
         except OSError as error:
             raise RecorderError(f'{self.path}: cannot create the recording ({error.strerror})') from None
-        self._writer = Writer(self._stream, chunk_size=chunk_size, compression=COMPRESSIONS[compression],
-                              enable_crcs=True, enable_data_crcs=True)
-        self._writer.start(profile='ros2', library=_library())
+        self._process = subprocess.Popen(
+            [sys.executable, '-m', 'dct_scenarios.mcap_writer', str(self.path), compression, str(chunk_size),
+             repr(float(flush_period_s))], stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True)
+        answer = self._answer()
+        if answer[0] != 'ready':
+            self._process.wait()
+            raise RecorderError(answer[1])
         self.compression = compression
         self.flush_period_s = flush_period_s
         self._queue = deque()
         self._lock = threading.Lock()             # channel registration (ids) only
         self._channels = {}                       # topic -> channel id
-        self._schemas = {}                        # type name -> schema id (writer thread)
-        self._stamped = {}                        # channel id -> bool (writer thread)
-        self._sequence = {}                       # channel id -> last sequence (writer thread)
-        self.counts = {}                          # topic -> messages written (writer thread)
-        self._topic_of = {}
+        self.counts = {}                          # topic -> messages written (known once closed)
         self._closing = False
         self._closed = False
         self.error = None
-        self._thread = threading.Thread(target=self._run, name=f'mcap writer {self.path.name}', daemon=True)
+        self._thread = threading.Thread(target=self._run, name=f'mcap sender {self.path.name}', daemon=True)
         self._thread.start()
 
     # ----------------------------------------------------------------------- caller side
@@ -161,12 +131,11 @@ class McapRecorder:
         with self._lock:
             if topic in self._channels:
                 return self._channels[topic]
-            defs.full_definition(type_name)     # fail here, in the caller, when a definition is missing
+            definition = defs.full_definition(type_name)   # fails here, in the caller, when one is missing
             channel_id = len(self._channels) + 1
             self._channels[topic] = channel_id
-            self._topic_of[channel_id] = topic
-        self._queue.append((_CONTROL, lambda: self._register(channel_id, topic, type_name, offered_qos_profiles),
-                            0))
+        self._queue.append((_CONTROL, 'channel', channel_id, topic, type_name, definition,
+                            defs.type_hash(type_name), defs.starts_with_stamp(type_name), offered_qos_profiles))
         return channel_id
 
     def channel(self, topic: str):
@@ -183,8 +152,7 @@ class McapRecorder:
 
     def add_metadata(self, name: str, data: dict) -> None:
         """Queue an MCAP metadata record (string keys and values)."""
-        record = {str(k): str(v) for k, v in data.items()}
-        self._queue.append((_CONTROL, lambda: self._writer.add_metadata(name, record), 0))
+        self._queue.append((_CONTROL, 'metadata', name, {str(k): str(v) for k, v in data.items()}))
 
     def close(self) -> None:
         """Write what is queued, the summary and the footer; close the file. Idempotent."""
@@ -193,76 +161,52 @@ class McapRecorder:
         self._closing = True
         self._thread.join()
         self._closed = True
-        if self.error is not None:
-            raise RecorderError(f'{self.path}: recording failed ({self.error})') from self.error
+        answer = self._answer()
+        self._process.stdin.close()
+        self._process.wait()
+        if answer[0] != 'closed':
+            raise RecorderError(f'{self.path}: recording failed ({answer[1]})')
+        self.counts = answer[1]
 
     @property
     def closed(self) -> bool:
         return self._closed
 
-    # ----------------------------------------------------------------------- writer thread
-    def _register(self, channel_id, topic, type_name, offered_qos_profiles):
-        writer = self._writer
-        schema_id = self._schemas.get(type_name)
-        if schema_id is None:
-            schema_id = writer.register_schema(type_name, 'ros2msg', defs.full_definition(type_name).encode())
-            self._schemas[type_name] = schema_id
-        metadata = {'offered_qos_profiles': offered_qos_profiles}
-        type_hash = defs.type_hash(type_name)
-        if type_hash:
-            metadata['topic_type_hash'] = type_hash
-        registered = writer.register_channel(topic, 'cdr', schema_id, metadata)
-        if registered != channel_id:
-            raise RecorderError(f'channel {topic}: id {registered} from the writer, {channel_id} expected')
-        self._stamped[channel_id] = defs.starts_with_stamp(type_name)
-        self._sequence[channel_id] = 0
-        self.counts[topic] = 0
-
-    def _drain(self) -> int:
-        queue, add = self._queue, self._writer.add_message
-        stamped, sequence, counts, topic_of = self._stamped, self._sequence, self.counts, self._topic_of
-        done = 0
-        while queue:
-            channel_id, data, log_time = queue.popleft()
-            if channel_id == _CONTROL:
-                data()
-                continue
-            number = sequence[channel_id] + 1
-            sequence[channel_id] = number
-            publish_time = stamp_ns(data) if stamped[channel_id] else log_time
-            add(channel_id, log_time, data, publish_time, number)
-            counts[topic_of[channel_id]] = number
-            done += 1
-        return done
+    # ----------------------------------------------------------------------- sender thread
+    def _answer(self):
+        try:
+            return pickle.load(self._process.stdout)
+        except (EOFError, pickle.UnpicklingError) as error:
+            return 'error', f'the writer process ended without an answer ({type(error).__name__})'
 
     def _run(self):
-        last_flush = time.monotonic()
-        pending = 0
+        queue, fd = self._queue, self._process.stdin.fileno()
         try:
             while True:
-                closing = self._closing           # read before draining: nothing queued before close is missed
-                written = self._drain()
-                pending += written
-                now = time.monotonic()
-                if pending and now - last_flush >= self.flush_period_s:
-                    self._writer.flush()          # ends the chunk: on disk within flush_period_s
-                    pending, last_flush = 0, now
+                closing = self._closing           # read before taking: nothing queued before close is missed
+                batch = [queue.popleft() for _ in range(len(queue))]
+                if closing:
+                    batch.append((_CONTROL, 'close'))
+                if batch:
+                    payload = pickle.dumps(batch, protocol=pickle.HIGHEST_PROTOCOL)
+                    _write_all(fd, _LENGTH.pack(len(payload)))
+                    _write_all(fd, payload)
                 if closing:
                     break
-                if not written:
+                if not batch:
                     time.sleep(POLL_S)
-            self._writer.finish()
-        except BaseException as error:            # noqa: BLE001 -- reported by close()
+        except OSError as error:                  # the writer is gone; close() reports its answer
             self.error = error
             while not self._closing:              # keep the queue from growing until close()
-                self._queue.clear()
+                queue.clear()
                 time.sleep(POLL_S)
-        finally:
-            try:
-                self._stream.close()
-            except OSError:
-                pass
-            self._queue.clear()
+            queue.clear()
+
+
+def _write_all(fd, data) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
 
 
 def default_output(scenario_name: str, directory='runs') -> Path:

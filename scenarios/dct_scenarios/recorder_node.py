@@ -1,8 +1,8 @@
 """The recorder node ``dct_recorder``: every topic of the testbench to one MCAP file, as rosbag2 would.
 
 Raw subscriptions (``raw=True``): the callback gets the CDR bytes as they were on the wire and hands
-them, with the receive time, to :class:`dct_scenarios.recorder.McapRecorder`, which writes from its own
-thread. Nothing is deserialized, and the lockstep never waits for the disk.
+them, with the receive time, to :class:`dct_scenarios.recorder.McapRecorder`, whose writer process
+writes the file. Nothing is deserialized, and the lockstep never waits for the disk.
 
 Each subscription uses the contract's QoS for its topic (RELIABLE, KEEP_LAST 1000 for the lockstep
 topics): the recorder is not part of the barrier and may fall behind by up to the depth without losing

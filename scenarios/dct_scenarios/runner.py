@@ -8,7 +8,7 @@
     print(summary.real_time_factor, summary.messages)
 
 One rclpy context (made here, or the caller's), one ``EventsExecutor`` (single thread) spinning the
-four nodes; the MCAP writer works in its own thread. The plant is created last and waits until every
+four nodes; the MCAP writing runs in a process of its own (:mod:`dct_scenarios.mcap_writer`). The plant is created last and waits until every
 state subscriber is matched, so the recorder sees the first step. The run ends when the plant reaches
 the scenario's end time (or on Ctrl-C); the answers to the last state are let in, the recording is
 finished (also on an error: the file is always closed cleanly), the nodes are destroyed and a

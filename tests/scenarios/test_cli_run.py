@@ -83,22 +83,23 @@ def test_ctrl_c_and_sigterm_finish_the_recording(write_scenario, tmp_path, signu
     assert connections['/dct/plant/state'].msgcount == len(messages['/dct/plant/state'])
 
 
-def test_sigkill_leaves_every_written_chunk_readable(write_scenario, tmp_path):
-    from mcap.records import Channel, Chunk, Message
-    from mcap.stream_reader import StreamReader, breakup_chunk
+def test_sigkill_of_a_run_leaves_a_finished_recording(write_scenario, tmp_path):
+    # The recorder's writer process sees its input end and finishes the file with what it was sent.
+    from mcap.reader import make_reader
 
     child, out = _start_long_run(write_scenario, tmp_path)
     child.send_signal(signal.SIGKILL)
     child.communicate(timeout=30)
-    chunks = []
+    deadline, summary = time.monotonic() + 20.0, None
+    while summary is None and time.monotonic() < deadline:
+        try:
+            with open(out, 'rb') as stream:
+                summary = make_reader(stream, validate_crcs=True).get_summary()
+        except Exception:              # noqa: BLE001 -- not finished yet
+            time.sleep(0.1)
+    assert summary is not None, 'the recording was not finished after the run was killed'
     with open(out, 'rb') as stream:
-        with pytest.raises(Exception):                                # the file ends without a footer
-            for record in StreamReader(stream, validate_crcs=True, emit_chunks=True).records:
-                if isinstance(record, Chunk):
-                    chunks.append(record)
-    records = [r for chunk in chunks for r in breakup_chunk(chunk, validate_crc=True)]
-    (state_channel,) = [r.id for r in records if isinstance(r, Channel) and r.topic == '/dct/plant/state']
-    states = [r for r in records if isinstance(r, Message) and r.channel_id == state_channel]
-    assert len(chunks) >= 1 and states
+        states = [m for _s, c, m in make_reader(stream, validate_crcs=True).iter_messages()
+                  if c.topic == '/dct/plant/state']
     sequences = [m.sequence for m in states]
-    assert sequences == list(range(1, len(sequences) + 1))
+    assert states and sequences == list(range(1, len(sequences) + 1))

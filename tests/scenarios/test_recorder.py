@@ -7,6 +7,7 @@
 * the recorder_node executable records until SIGINT and leaves a finished file.
 """
 
+import os
 import signal
 import struct
 import subprocess
@@ -95,16 +96,13 @@ def test_unknown_definition_and_bad_options_are_refused(tmp_path):
         McapRecorder(tmp_path / 'b.mcap' / 'below_a_file.mcap')
 
 
-def test_every_chunk_written_before_a_sigkill_stays_readable(tmp_path):
-    from mcap.exceptions import EndOfFile
-    from mcap.records import Chunk, Footer, Message
-    from mcap.stream_reader import StreamReader, breakup_chunk
-
-    path = tmp_path / 'killed.mcap'
+def _start_recording_process(path):
+    """A process recording /clock messages without end; returns it and its writer process's pid."""
     script = textwrap.dedent(f'''
         import struct, sys, time
         from dct_scenarios.recorder import McapRecorder
         recorder = McapRecorder({str(path)!r}, flush_period_s=0.05, chunk_size=16384)
+        print(recorder._process.pid, flush=True)
         channel = recorder.add_channel('/clock', 'rosgraph_msgs/msg/Clock')
         k = 0
         while True:
@@ -116,14 +114,54 @@ def test_every_chunk_written_before_a_sigkill_stays_readable(tmp_path):
                 time.sleep(0.01)
     ''')
     child = subprocess.Popen([sys.executable, '-c', script], stdout=subprocess.PIPE, text=True)
+    writer_pid = int(child.stdout.readline())
+    for _ in range(5):                                      # 10,000 messages written, some chunks flushed
+        assert child.stdout.readline(), 'the recording process died'
+    time.sleep(0.2)
+    return child, writer_pid
+
+
+def _wait_gone(pid, timeout_s=20.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_a_recording_process_killed_by_sigkill_leaves_a_finished_file(tmp_path):
+    from mcap.reader import make_reader
+
+    path = tmp_path / 'killed.mcap'
+    child, writer_pid = _start_recording_process(path)
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    assert child.returncode == -signal.SIGKILL
+    assert _wait_gone(writer_pid), 'the writer process did not finish after its input ended'
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream, validate_crcs=True)
+        summary = reader.get_summary()                     # footer and summary are there
+        stamps = [m.log_time for _s, _c, m in reader.iter_messages()]
+    assert summary.statistics.message_count == len(stamps) >= 10_000
+    assert stamps == list(range(1, len(stamps) + 1))        # nothing missing up to the end
+
+
+def test_every_chunk_written_before_the_writer_is_killed_stays_readable(tmp_path):
+    from mcap.exceptions import EndOfFile
+    from mcap.records import Chunk, Footer, Message
+    from mcap.stream_reader import StreamReader, breakup_chunk
+
+    path = tmp_path / 'killed.mcap'
+    child, writer_pid = _start_recording_process(path)
     try:
-        for _ in range(5):                                  # 10,000 messages written, some chunks flushed
-            assert child.stdout.readline(), 'the writer process died'
-        time.sleep(0.2)
+        os.kill(writer_pid, signal.SIGKILL)                 # the writer first: it cannot finish the file
     finally:
         child.send_signal(signal.SIGKILL)
         child.wait()
-    assert child.returncode == -signal.SIGKILL
+    assert _wait_gone(writer_pid)                           # (reaped once its parent is gone)
     chunks, ended = [], None
     with open(path, 'rb') as stream:
         try:
