@@ -17,7 +17,8 @@ Every figure is measured in this one command, on this machine, side by side:
 ``sil_to_limit_ratio``
     ``sil_rtf / messaging_limit_rtf``, the medians; also per pair of runs made one after the other.
 ``peak_rss_mb``
-    Peak resident memory of the closed-loop process on the full cycle.
+    Peak resident memory of the closed loop on the full cycle: its process plus the recorder's writer
+    process (the sum of the two peaks).
 ``scaling``
     Wall seconds per simulated second and peak memory for the first quarter, half and all of the cycle.
 
@@ -227,7 +228,11 @@ def closed_loop_run(end_time_s: float, output: Path) -> dict:
 
 
 def _peak_rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0      # kB on Linux
+    """Peak resident memory of this process plus that of its finished children -- the recorder's writer
+    process -- in MB: an upper bound of the two together (ru_maxrss is in kB on Linux)."""
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return (own + children) / 1024.0
 
 
 def _child(kind: str, end_time_s: float) -> dict:
