@@ -119,27 +119,22 @@ def _stamped(frame_id: str, names=None) -> tuple[_Layout, bytes]:
 class JointStateWriter:
     """``sensor_msgs/JointState`` bytes for a fixed row list: ``encode(stamp_ns, position, velocity, effort)``.
 
-    Each array has one value per row (``velocity`` may be empty when ``velocity_rows`` is 0, as the
-    contract allows for the TCU command); the frame id is empty, as the contract's messages have it.
+    Each array has one value per row; the frame id is empty, as the contract's messages have it.
     """
 
-    def __init__(self, names, velocity_rows: int | None = None):
+    def __init__(self, names):
         self.names = tuple(names)
-        n = len(self.names)
-        counts = (n, n if velocity_rows is None else velocity_rows, n)
+        self._rows = len(self.names)
         layout, self._constant = _stamped('', self.names)
-        for count in counts:
+        for _slot in range(3):
             layout.add('I', 4)
-            layout.add('d', 8, count)
+            layout.add('d', 8, self._rows)
         self._struct = layout.struct()
-        self._counts = counts
-        self.size = self._struct.size
 
     def encode(self, ns: int, position, velocity, effort) -> bytes:
         sec, nanosec = divmod(ns, NS_PER_S)
-        n_position, n_velocity, n_effort = self._counts
-        return self._struct.pack(_LITTLE_ENDIAN, sec, nanosec, self._constant, n_position, *position,
-                                 n_velocity, *velocity, n_effort, *effort)
+        n = self._rows
+        return self._struct.pack(_LITTLE_ENDIAN, sec, nanosec, self._constant, n, *position, n, *velocity, n, *effort)
 
 
 class JointStateFields:
