@@ -206,11 +206,16 @@ def plant_state_arrays(state) -> tuple:
 
 def plant_state_to_joint_state(state, stamp_ns: int, msg=None):
     """PlantState -> ``sensor_msgs/JointState`` stamped ``stamp_ns`` (fills ``msg`` when given)."""
+    return _joint_state(_STATE_ROWS_LIST, plant_state_arrays(state), stamp_ns, msg)
+
+
+def _joint_state(names: list, arrays: tuple, stamp_ns: int, msg=None):
+    """A ``sensor_msgs/JointState`` (``msg`` filled when given) of these rows, slot arrays and stamp."""
     if msg is None:
         from sensor_msgs.msg import JointState
         msg = JointState()
-    _set_names(msg, _STATE_ROWS_LIST)
-    msg.position, msg.velocity, msg.effort = plant_state_arrays(state)
+    _set_names(msg, names)
+    msg.position, msg.velocity, msg.effort = arrays
     set_stamp(msg.header.stamp, stamp_ns)
     return msg
 
@@ -320,13 +325,7 @@ def tcu_command_arrays(command: TcuCommand) -> tuple:
 
 def tcu_command_to_joint_state(command: TcuCommand, stamp_ns: int, msg=None):
     """TcuCommand -> ``sensor_msgs/JointState`` stamped ``stamp_ns`` (the state it answers)."""
-    if msg is None:
-        from sensor_msgs.msg import JointState
-        msg = JointState()
-    _set_names(msg, _COMMAND_ROWS_LIST)
-    msg.position, msg.velocity, msg.effort = tcu_command_arrays(command)
-    set_stamp(msg.header.stamp, stamp_ns)
-    return msg
+    return _joint_state(_COMMAND_ROWS_LIST, tcu_command_arrays(command), stamp_ns, msg)
 
 
 def tcu_command_from_values(values) -> TcuCommand:

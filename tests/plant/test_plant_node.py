@@ -16,19 +16,11 @@ from rclpy.parameter import Parameter
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals, TcuCommand
+from dct_msgs_py.node_support import make_executor
 
 import harness
 
 PERIOD_NS = 10_000_000
-
-
-def _executor(context):
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-        return SingleThreadedExecutor(context=context)
-    return EventsExecutor(context=context)
 
 
 class Peer:
@@ -81,7 +73,7 @@ class Rig:
 
         self.peer = Peer(context, **peer_options)
         self.plant = PlantNode(context=context, parameter_overrides=[Parameter(k, value=v) for k, v in overrides])
-        self.executor = _executor(context)
+        self.executor = make_executor(context)
         self.executor.add_node(self.plant)
         self.executor.add_node(self.peer.node)
 
@@ -192,7 +184,7 @@ def test_first_state_waits_for_a_subscriber_and_is_resent_when_unanswered(ros_co
 
     from dct_plant.plant_node import PlantNode
 
-    executor = _executor(ros_context)
+    executor = make_executor(ros_context)
     talker = rclpy.create_node('late_peer', context=ros_context)
     pedals_pub = talker.create_publisher(Joy, topics.PEDALS, qos.PEDALS_QOS)
     command_pub = talker.create_publisher(JointState, topics.TCU_COMMAND, qos.TCU_COMMAND_QOS)

@@ -20,19 +20,11 @@ from rclpy.parameter import Parameter
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import qos, rows, topics
 from dct_msgs_py.conversions import Pedals
+from dct_msgs_py.node_support import make_executor
 
 RAW_STATE = '/test/raw_plant_state'
 PERIOD_NS = 10_000_000
 MPH = 0.44704
-
-
-def make_executor(context):
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-        return SingleThreadedExecutor(context=context)
-    return EventsExecutor(context=context)
 
 
 def wot(t_s):

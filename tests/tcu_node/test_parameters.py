@@ -184,7 +184,7 @@ def test_reset_faults_service_clears_latched_faults(ros_context):
 
     from dct_tcu.logic import Fault
 
-    from .rig import make_executor
+    from dct_msgs_py.node_support import make_executor
 
     node = _node(ros_context)
     client_node = rclpy.create_node('tcu_reset_client', context=ros_context)
