@@ -21,6 +21,14 @@ Every figure is measured in this one command, on this machine, side by side:
     process (the sum of the two peaks).
 ``scaling``
     Wall seconds per simulated second and peak memory for the first quarter, half and all of the cycle.
+``step_cost_us``
+    Wall microseconds per control step of the messaging limit and of the closed loop (medians).
+``work_budget``
+    The messaging loop again with a fixed amount of busy work in the TCU stand-in's answer to each step
+    (25, 50 and 100 us, holding the GIL as Python logic does), over 300 s of steps: the real-time factor and
+    the ratio to the messaging limit that a closed loop doing only that much physics and control work per
+    step would reach. The messaging itself costs more once work sits between the messages (colder caches,
+    DDS threads that went idle), so this is what a ratio goal asks of the work per step.
 
 Each closed-loop and messaging run is a fresh process (``python -m dct_scenarios.throughput --child ...``)
 so that its peak memory is its own and no run inherits another's caches or garbage; the step matrices
@@ -47,6 +55,8 @@ from dct_msgs_py import conversions as conv
 CYCLE = 'wltc_class3b'
 CONTROL_PERIOD_NS = 10_000_000
 SCALING_FRACTIONS = (0.25, 0.5, 1.0)
+WORK_BUDGET_US = (25.0, 50.0, 100.0)
+WORK_BUDGET_SIM_S = 300.0
 GOALS = {'sil_rtf': 30.0, 'sil_to_limit_ratio': 0.7, 'plant_rtf': 300.0, 'peak_rss_mb': 400.0}
 
 
@@ -130,12 +140,14 @@ class MirrorTcu:
     """The TCU node's messaging: decodes the sensed rows of each state and the pedals, answers with a
     command once both of a step are in."""
 
-    def __init__(self, context):
+    def __init__(self, context, work_s: float = 0.0):
         import rclpy
         from sensor_msgs.msg import JointState, Joy
 
         self.node = rclpy.create_node('dct_tcu', context=context, start_parameter_services=False)
         from dct_tcu.state_inputs import StateDecoder
+
+        self._work_s = work_s
 
         self._decoder = StateDecoder()
         self._command = conv.TcuCommand(3.0e5, 0.0, 1, 2, 0.0)
@@ -156,8 +168,17 @@ class MirrorTcu:
 
     def _answer(self):
         if self._state_ns is not None and self._state_ns == self._pedals_ns:
+            if self._work_s:
+                _busy_work(self._work_s)
             self.command_pub.publish(conv.tcu_command_bytes(self._command, self._state_ns))
             self._state_ns = None
+
+
+def _busy_work(duration_s: float) -> None:
+    """Hold the interpreter (and the GIL) for ``duration_s``, as that much Python logic would."""
+    end = time.perf_counter() + duration_s
+    while time.perf_counter() < end:
+        pass
 
 
 def _sample_state():
@@ -168,8 +189,9 @@ def _sample_state():
     return plant.state()
 
 
-def messaging_limit_run(steps: int, output: Path) -> dict:
-    """One lockstep of the mirrors and the real recorder over ``steps`` control steps (this process)."""
+def messaging_limit_run(steps: int, output: Path, work_us: float = 0.0) -> dict:
+    """One lockstep of the mirrors and the real recorder over ``steps`` control steps (this process);
+    ``work_us`` of busy work in each of the TCU stand-in's answers (see ``work_budget``)."""
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
     import rclpy
     from rclpy.context import Context
@@ -186,7 +208,7 @@ def messaging_limit_run(steps: int, output: Path) -> dict:
     nodes = []
     try:
         recorder = RecorderNode(context=context, parameter_overrides=[Parameter('output', value=str(output))])
-        driver, tcu = MirrorDriver(context), MirrorTcu(context)
+        driver, tcu = MirrorDriver(context), MirrorTcu(context, work_us * 1e-6)
         plant = MirrorPlant(context, steps, subscribers=3)
         nodes = [recorder, driver.node, tcu.node, plant.node]
         waker = Waker(context, plant, 0.1)
@@ -235,11 +257,11 @@ def _peak_rss_mb() -> float:
     return (own + children) / 1024.0
 
 
-def _child(kind: str, end_time_s: float) -> dict:
+def _child(kind: str, end_time_s: float, work_us: float = 0.0) -> dict:
     """Run one measurement in a fresh process and return its JSON line."""
     with tempfile.TemporaryDirectory(prefix='dct_bench_') as folder:
         command = [sys.executable, '-m', 'dct_scenarios.throughput', '--child', kind, '--end-time', str(end_time_s),
-                   '--out', str(Path(folder) / f'{kind}.mcap')]
+                   '--work-us', str(work_us), '--out', str(Path(folder) / f'{kind}.mcap')]
         done = subprocess.run(command, capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise RuntimeError(f'benchmark run {kind} ({end_time_s} s) failed:\n{done.stderr[-2000:]}')
@@ -263,11 +285,15 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
     say(f'warming the step-matrix cache ({CYCLE}, 10 s)')
     _child('sil', 10.0)
     limits, sils = [], []
+    budget_runs = {work_us: [] for work_us in WORK_BUDGET_US}
     for k in range(repeats):
         say(f'messaging limit {k + 1}/{repeats} ({end:.0f} s of steps)')
         limits.append(_child('limit', end))
         say(f'closed loop {k + 1}/{repeats} ({CYCLE}, {end:.0f} s)')
         sils.append(_child('sil', end))
+        for work_us in WORK_BUDGET_US:
+            say(f'messaging with {work_us:.0f} us of work per step {k + 1}/{repeats} ({WORK_BUDGET_SIM_S:.0f} s)')
+            budget_runs[work_us].append(_child('limit', WORK_BUDGET_SIM_S, work_us))
     scaling = []
     for fraction in SCALING_FRACTIONS:
         if fraction == 1.0:
@@ -279,6 +305,12 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
                         'peak_rss_mb': run['peak_rss_mb']})
     limit_rtf = statistics.median(r['rtf'] for r in limits)
     sil_rtf = statistics.median(r['rtf'] for r in sils)
+    step_s = CONTROL_PERIOD_NS / 1e9
+    work_budget = []
+    for work_us, runs in budget_runs.items():
+        rtf = statistics.median(r['rtf'] for r in runs)
+        work_budget.append({'work_us': work_us, 'rtf': rtf, 'ratio_to_limit': rtf / limit_rtf,
+                            'runs': [r['rtf'] for r in runs]})
     costs = [s['wall_s_per_sim_s'] for s in scaling]
     memories = [s['peak_rss_mb'] for s in scaling]
     result = {
@@ -290,6 +322,8 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
         'scaling': scaling,
         'scaling_cost_ratio': max(costs) / min(costs),
         'scaling_rss_ratio': max(memories) / min(memories),
+        'step_cost_us': {'messaging_limit': step_s / limit_rtf * 1e6, 'closed_loop': step_s / sil_rtf * 1e6},
+        'work_budget': work_budget,
         'runs': {'plant_rtf': plant['plant_rtf_runs'], 'messaging_limit_rtf': [r['rtf'] for r in limits],
                  'sil_rtf': [r['rtf'] for r in sils],
                  'sil_to_limit_ratio_pairs': [s['rtf'] / m['rtf'] for s, m in zip(sils, limits)]},
@@ -329,6 +363,10 @@ def report_lines(result: dict) -> list[str]:
             f'{s["sim_time_s"]:.0f} s -> {s["wall_s_per_sim_s"] * 1e3:.1f} ms/s, {s["peak_rss_mb"]:.0f} MB'
             for s in result['scaling'])
         + f'  (max/min cost {result["scaling_cost_ratio"]:.2f}, memory {result["scaling_rss_ratio"]:.2f})',
+        f'  step_cost_us: messaging limit {result["step_cost_us"]["messaging_limit"]:.0f}, '
+        f'closed loop {result["step_cost_us"]["closed_loop"]:.0f} (wall us per 10 ms step)',
+        '  work_budget (the messaging loop with busy work per step): ' + '; '.join(
+            f'{b["work_us"]:.0f} us -> {b["rtf"]:.1f}x, ratio {b["ratio_to_limit"]:.2f}' for b in result['work_budget']),
     ]
     return lines
 
@@ -340,12 +378,15 @@ def main(argv=None) -> int:
     parser.add_argument('--repeats', type=int, default=3, help='messaging and closed-loop runs each (default 3)')
     parser.add_argument('--child', choices=('limit', 'sil'), help=argparse.SUPPRESS)
     parser.add_argument('--end-time', type=float, help=argparse.SUPPRESS)
+    parser.add_argument('--work-us', type=float, default=0.0, help=argparse.SUPPRESS)
     parser.add_argument('--out', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.work_us < 0.0:
+        parser.error(f'--work-us: value {args.work_us} must not be negative')
     if args.child:
         os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
         if args.child == 'limit':
-            result = messaging_limit_run(round(args.end_time * 1e9 / CONTROL_PERIOD_NS), Path(args.out))
+            result = messaging_limit_run(round(args.end_time * 1e9 / CONTROL_PERIOD_NS), Path(args.out), args.work_us)
         else:
             result = closed_loop_run(args.end_time, Path(args.out))
         result['peak_rss_mb'] = _peak_rss_mb()

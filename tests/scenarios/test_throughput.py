@@ -31,6 +31,16 @@ def test_the_messaging_limit_is_a_complete_lockstep_with_the_real_message_sizes(
     assert result['messages'] == 4 * 150
 
 
+def test_the_work_budget_run_spends_its_work_in_every_step_and_keeps_the_lockstep(tmp_path):
+    out = tmp_path / 'work.mcap'
+    result = throughput.messaging_limit_run(50, out, work_us=4000.0)
+    assert result['wall_time_s'] >= 50 * 4e-3            # the busy work ran once per step, not once in all
+    assert result['rtf'] < 2.5                            # 10 ms steps with 4 ms of work each cannot reach 2.5x
+    with open(out, 'rb') as stream:
+        commands = [stamp_ns(m.data) for _s, c, m in make_reader(stream).iter_messages() if c.topic == topics.TCU_COMMAND]
+    assert commands == [k * throughput.CONTROL_PERIOD_NS for k in range(1, 51)]
+
+
 def test_a_child_run_reports_its_own_peak_memory(tmp_path):
     done = subprocess.run([sys.executable, '-m', 'dct_scenarios.throughput', '--child', 'limit', '--end-time', '0.2',
                            '--out', str(tmp_path / 'x.mcap')], capture_output=True, text=True, timeout=120)
@@ -45,6 +55,9 @@ def test_the_report_states_each_goal_as_met_or_not():
         'peak_rss_mb': 180.0, 'scaling': [{'sim_time_s': 450.0, 'wall_s_per_sim_s': 0.036, 'peak_rss_mb': 170.0},
                                           {'sim_time_s': 1800.0, 'wall_s_per_sim_s': 0.037, 'peak_rss_mb': 180.0}],
         'scaling_cost_ratio': 1.03, 'scaling_rss_ratio': 1.06,
+        'step_cost_us': {'messaging_limit': 111.1, 'closed_loop': 370.4},
+        'work_budget': [{'work_us': 25.0, 'rtf': 70.2, 'ratio_to_limit': 0.78, 'runs': [70.2]},
+                        {'work_us': 50.0, 'rtf': 55.0, 'ratio_to_limit': 0.61, 'runs': [55.0]}],
         'runs': {'plant_rtf': [350.0], 'messaging_limit_rtf': [90.0], 'sil_rtf': [27.0],
                  'sil_to_limit_ratio_pairs': [0.3]},
         'cycle': 'wltc_class3b', 'cycle_s': 1800.0, 'control_period_s': 0.01, 'repeats': 1,
@@ -55,3 +68,5 @@ def test_the_report_states_each_goal_as_met_or_not():
     assert 'sil_to_limit_ratio       0.30   (goal >= 0.7: NOT met)' in text
     assert 'peak_rss_mb               180   (goal < 400: met)' in text
     assert '450 s -> 36.0 ms/s, 170 MB' in text
+    assert 'messaging limit 111, closed loop 370' in text
+    assert '25 us -> 70.2x, ratio 0.78; 50 us -> 55.0x, ratio 0.61' in text
