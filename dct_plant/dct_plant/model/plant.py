@@ -72,6 +72,8 @@ class PlantInputs:
         """Raise ``InputError`` naming the first field that is not finite or out of its range."""
         for name, (low, high) in limits.items():
             value = getattr(self, name)
+            if type(value) is float and low <= value <= high and math.isfinite(value):
+                continue                  # what every decoded message is: the checks below give the reason
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise InputError(f'{name}: expected a finite number, got {value!r}')
             if not low <= value <= high:
@@ -79,7 +81,7 @@ class PlantInputs:
         for name, allowed in (('odd_gear_target', (NO_GEAR,) + ODD_GEARS),
                               ('even_gear_target', (NO_GEAR,) + EVEN_GEARS)):
             value = getattr(self, name)
-            if isinstance(value, bool) or value not in allowed:
+            if type(value) is bool or value not in allowed:
                 raise InputError(f'{name}: value {value!r} is not one of {allowed}')
 
 
