@@ -21,12 +21,12 @@ whose message names the file, the dotted field path and the value, e.g.
 from __future__ import annotations
 
 import dataclasses
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-import yaml
+from dct_msgs_py import checked_config
+from dct_msgs_py.checked_config import curves, integer, named, number, section, table, text
 
 MAIN_FILE = 'tcu.yaml'
 UPSHIFTS = ('1-2', '2-3', '3-4', '4-5', '5-6')
@@ -38,188 +38,162 @@ class CalibrationError(ValueError):
     """A calibration file or value that cannot be used; the message names the field and the value."""
 
 
-# ----------------------------------------------------------------------------------- field kinds
-def _num(unit: str, low: float, high: float, *, low_open: bool = False) -> Any:
-    return field(metadata={'kind': 'number', 'unit': unit, 'low': low, 'high': high, 'low_open': low_open})
-
-
-def _int(low: int, high: int) -> Any:
-    return field(metadata={'kind': 'int', 'unit': '1', 'low': low, 'high': high})
-
-
-def _table(unit: str, low: float, high: float, *, increasing: bool = False) -> Any:
-    return field(metadata={'kind': 'table', 'unit': unit, 'low': low, 'high': high, 'increasing': increasing})
-
-
-def _text() -> Any:
-    return field(metadata={'kind': 'text'})
-
-
-def _section(cls: type) -> Any:
-    return field(metadata={'kind': 'section', 'cls': cls})
-
-
-def _named(cls: type) -> Any:
-    """A mapping of names to sections of ``cls`` (the named profile sets)."""
-    return field(metadata={'kind': 'named', 'cls': cls})
-
-
 # ------------------------------------------------------------------------------- main file
 @dataclass(frozen=True)
 class VehicleCalibration:
     """What the TCU is told about the transmission and vehicle (end-of-line data)."""
 
-    gear_ratios: tuple[float, ...] = _table('1', 0.1, 10.0)
-    reverse_ratio: float = _num('1', 0.1, 10.0)
-    final_drive_ratio: float = _num('1', 0.5, 10.0)
-    rolling_radius_m: float = _num('m', 0.05, 2.0)
-    engine_inertia_kgm2: float = _num('kg m^2', 0.0, 10.0, low_open=True)
-    idle_speed_radps: float = _num('rad/s', 30.0, 200.0)
+    gear_ratios: tuple[float, ...] = table('1', 0.1, 10.0)
+    reverse_ratio: float = number('1', 0.1, 10.0)
+    final_drive_ratio: float = number('1', 0.5, 10.0)
+    rolling_radius_m: float = number('m', 0.05, 2.0)
+    engine_inertia_kgm2: float = number('kg m^2', 0.0, 10.0, low_open=True)
+    idle_speed_radps: float = number('rad/s', 30.0, 200.0)
 
 
 @dataclass(frozen=True)
 class ClutchModelCalibration:
     """The TCU's torque-to-pressure model of each wet clutch, T = C mu(slip) P (paper eq 3)."""
 
-    capacity_constant_m3: float = _num('m^3', 0.0, 1.0, low_open=True)
-    friction_static: float = _num('1', 0.0, 1.0, low_open=True)
-    friction_at_high_slip: float = _num('1', 0.0, 1.0, low_open=True)
-    friction_slip_scale_radps: float = _num('rad/s', 0.0, 1000.0, low_open=True)
-    max_pressure_pa: float = _num('Pa', 0.0, 1e8, low_open=True)
-    hold_margin: float = _num('1', 1.0, 5.0)
-    hold_offset_nm: float = _num('N m', 0.0, 2000.0)
-    torque_floor_nm: float = _num('N m', 0.0, 500.0, low_open=True)
+    capacity_constant_m3: float = number('m^3', 0.0, 1.0, low_open=True)
+    friction_static: float = number('1', 0.0, 1.0, low_open=True)
+    friction_at_high_slip: float = number('1', 0.0, 1.0, low_open=True)
+    friction_slip_scale_radps: float = number('rad/s', 0.0, 1000.0, low_open=True)
+    max_pressure_pa: float = number('Pa', 0.0, 1e8, low_open=True)
+    hold_margin: float = number('1', 1.0, 5.0)
+    hold_offset_nm: float = number('N m', 0.0, 2000.0)
+    torque_floor_nm: float = number('N m', 0.0, 500.0, low_open=True)
 
 
 @dataclass(frozen=True)
 class ShiftCalibration:
     """Shift state machine thresholds and the timeout of every phase."""
 
-    counter_period_s: float = _num('s', 0.0, 0.1, low_open=True)
-    power_on_torque_nm: float = _num('N m', -100.0, 500.0)
-    lock_slip_radps: float = _num('rad/s', 0.0, 100.0, low_open=True)
-    lock_count: int = _int(1, 100)
-    sync_slip_radps: float = _num('rad/s', 0.0, 200.0, low_open=True)
-    speed_first_offset_radps: float = _num('rad/s', 0.0, 100.0)
-    flare_limit_radps: float = _num('rad/s', 0.0, 500.0, low_open=True)
-    complete_ramp_s: float = _num('s', 0.0, 2.0, low_open=True)
-    abort_ramp_s: float = _num('s', 0.0, 2.0, low_open=True)
-    point_of_no_return: float = _num('1', 0.0, 1.0)
-    pressure_follow_ratio: float = _num('1', 0.0, 1.0, low_open=True)
-    ratio_check_tolerance: float = _num('1', 0.0, 1.0, low_open=True)
-    mesh_settle_s: float = _num('s', 0.0, 1.0)
-    preselect_timeout_s: float = _num('s', 0.0, 10.0, low_open=True)
-    fill_timeout_s: float = _num('s', 0.0, 10.0, low_open=True)
-    torque_timeout_s: float = _num('s', 0.0, 10.0, low_open=True)
-    inertia_timeout_s: float = _num('s', 0.0, 10.0, low_open=True)
-    complete_timeout_s: float = _num('s', 0.0, 10.0, low_open=True)
-    abort_timeout_s: float = _num('s', 0.0, 10.0, low_open=True)
+    counter_period_s: float = number('s', 0.0, 0.1, low_open=True)
+    power_on_torque_nm: float = number('N m', -100.0, 500.0)
+    lock_slip_radps: float = number('rad/s', 0.0, 100.0, low_open=True)
+    lock_count: int = integer(1, 100)
+    sync_slip_radps: float = number('rad/s', 0.0, 200.0, low_open=True)
+    speed_first_offset_radps: float = number('rad/s', 0.0, 100.0)
+    flare_limit_radps: float = number('rad/s', 0.0, 500.0, low_open=True)
+    complete_ramp_s: float = number('s', 0.0, 2.0, low_open=True)
+    abort_ramp_s: float = number('s', 0.0, 2.0, low_open=True)
+    point_of_no_return: float = number('1', 0.0, 1.0)
+    pressure_follow_ratio: float = number('1', 0.0, 1.0, low_open=True)
+    ratio_check_tolerance: float = number('1', 0.0, 1.0, low_open=True)
+    mesh_settle_s: float = number('s', 0.0, 1.0)
+    preselect_timeout_s: float = number('s', 0.0, 10.0, low_open=True)
+    fill_timeout_s: float = number('s', 0.0, 10.0, low_open=True)
+    torque_timeout_s: float = number('s', 0.0, 10.0, low_open=True)
+    inertia_timeout_s: float = number('s', 0.0, 10.0, low_open=True)
+    complete_timeout_s: float = number('s', 0.0, 10.0, low_open=True)
+    abort_timeout_s: float = number('s', 0.0, 10.0, low_open=True)
 
 
 @dataclass(frozen=True)
 class SelectionCalibration:
     """Gear selection beyond the schedule tables: kickdown, brake downshift, manual mode, guards."""
 
-    preselect_persistence_s: float = _num('s', 0.0, 10.0)
-    kickdown_throttle: float = _num('1', 0.0, 1.0)
-    kickdown_release_throttle: float = _num('1', 0.0, 1.0)
-    kickdown_rate_per_s: float = _num('1/s', 0.0, 100.0, low_open=True)
-    kickdown_engine_speed_radps: float = _num('rad/s', 100.0, 1200.0)
-    brake_threshold: float = _num('1', 0.0, 1.0, low_open=True)
-    brake_downshift_engine_speed_radps: float = _num('rad/s', 50.0, 1200.0)
-    brake_min_time_in_gear_s: float = _num('s', 0.0, 10.0)
-    lift_off_throttle: float = _num('1', 0.0, 1.0)
-    downshift_overrev_radps: float = _num('rad/s', 100.0, 1200.0)
-    upshift_lug_radps: float = _num('rad/s', 30.0, 600.0)
-    overrev_upshift_radps: float = _num('rad/s', 100.0, 1200.0)
-    forced_downshift_radps: float = _num('rad/s', 30.0, 600.0)
-    reverse_max_speed_mps: float = _num('m/s', 0.0, 10.0)
-    standstill_speed_mps: float = _num('m/s', 0.0, 10.0)
+    preselect_persistence_s: float = number('s', 0.0, 10.0)
+    kickdown_throttle: float = number('1', 0.0, 1.0)
+    kickdown_release_throttle: float = number('1', 0.0, 1.0)
+    kickdown_rate_per_s: float = number('1/s', 0.0, 100.0, low_open=True)
+    kickdown_engine_speed_radps: float = number('rad/s', 100.0, 1200.0)
+    brake_threshold: float = number('1', 0.0, 1.0, low_open=True)
+    brake_downshift_engine_speed_radps: float = number('rad/s', 50.0, 1200.0)
+    brake_min_time_in_gear_s: float = number('s', 0.0, 10.0)
+    lift_off_throttle: float = number('1', 0.0, 1.0)
+    downshift_overrev_radps: float = number('rad/s', 100.0, 1200.0)
+    upshift_lug_radps: float = number('rad/s', 30.0, 600.0)
+    overrev_upshift_radps: float = number('rad/s', 100.0, 1200.0)
+    forced_downshift_radps: float = number('rad/s', 30.0, 600.0)
+    reverse_max_speed_mps: float = number('m/s', 0.0, 10.0)
+    standstill_speed_mps: float = number('m/s', 0.0, 10.0)
 
 
 @dataclass(frozen=True)
 class LaunchCalibration:
     """Launch, creep and hold at standstill; rolling engagement (paper §6.1)."""
 
-    launch_throttle: float = _num('1', 0.0, 1.0, low_open=True)
-    hold_brake: float = _num('1', 0.0, 1.0, low_open=True)
-    hold_speed_mps: float = _num('m/s', 0.0, 10.0)
-    hold_pressure_pa: float = _num('Pa', 0.0, 1e6)
-    creep_torque_nm: float = _num('N m', 0.0, 500.0)
-    creep_speed_mps: float = _num('m/s', 0.0, 10.0)
-    creep_taper_mps: float = _num('m/s', 0.0, 10.0, low_open=True)
-    creep_ramp_nm_per_s: float = _num('N m/s', 0.0, 1e5, low_open=True)
-    creep_release_nm_per_s: float = _num('N m/s', 0.0, 1e5, low_open=True)
-    disengage_engine_speed_radps: float = _num('rad/s', 0.0, 500.0)
-    reengage_engine_speed_radps: float = _num('rad/s', 0.0, 500.0)
-    stall_guard_radps: float = _num('rad/s', 0.0, 500.0)
-    stall_gain_nm_per_radps: float = _num('N m/(rad/s)', 0.0, 1000.0)
-    rolling_engage_rate_pa_per_s: float = _num('Pa/s', 0.0, 1e8, low_open=True)
-    rolling_engage_max_pa: float = _num('Pa', 0.0, 1e8, low_open=True)
-    lock_slip_radps: float = _num('rad/s', 0.0, 100.0, low_open=True)
-    lock_count: int = _int(1, 100)
-    lock_ramp_s: float = _num('s', 0.0, 2.0, low_open=True)
-    timeout_s: float = _num('s', 0.0, 60.0, low_open=True)
+    launch_throttle: float = number('1', 0.0, 1.0, low_open=True)
+    hold_brake: float = number('1', 0.0, 1.0, low_open=True)
+    hold_speed_mps: float = number('m/s', 0.0, 10.0)
+    hold_pressure_pa: float = number('Pa', 0.0, 1e6)
+    creep_torque_nm: float = number('N m', 0.0, 500.0)
+    creep_speed_mps: float = number('m/s', 0.0, 10.0)
+    creep_taper_mps: float = number('m/s', 0.0, 10.0, low_open=True)
+    creep_ramp_nm_per_s: float = number('N m/s', 0.0, 1e5, low_open=True)
+    creep_release_nm_per_s: float = number('N m/s', 0.0, 1e5, low_open=True)
+    disengage_engine_speed_radps: float = number('rad/s', 0.0, 500.0)
+    reengage_engine_speed_radps: float = number('rad/s', 0.0, 500.0)
+    stall_guard_radps: float = number('rad/s', 0.0, 500.0)
+    stall_gain_nm_per_radps: float = number('N m/(rad/s)', 0.0, 1000.0)
+    rolling_engage_rate_pa_per_s: float = number('Pa/s', 0.0, 1e8, low_open=True)
+    rolling_engage_max_pa: float = number('Pa', 0.0, 1e8, low_open=True)
+    lock_slip_radps: float = number('rad/s', 0.0, 100.0, low_open=True)
+    lock_count: int = integer(1, 100)
+    lock_ramp_s: float = number('s', 0.0, 2.0, low_open=True)
+    timeout_s: float = number('s', 0.0, 60.0, low_open=True)
 
 
 @dataclass(frozen=True)
 class ProtectionCalibration:
     """Guards, plausibility, stale inputs, limp-home."""
 
-    overrev_radps: float = _num('rad/s', 100.0, 1200.0)
-    stall_open_radps: float = _num('rad/s', 0.0, 500.0)
-    plausibility_tolerance: float = _num('1', 0.0, 1.0, low_open=True)
-    plausibility_min_speed_radps: float = _num('rad/s', 0.0, 1000.0)
-    plausibility_time_s: float = _num('s', 0.0, 10.0)
-    stale_timeout_s: float = _num('s', 0.0, 10.0, low_open=True)
-    recovery_time_s: float = _num('s', 0.0, 60.0)
-    pressure_tolerance_pa: float = _num('Pa', 0.0, 1e7, low_open=True)
-    pressure_fault_time_s: float = _num('s', 0.0, 10.0, low_open=True)
-    sync_failures_for_fault: int = _int(1, 100)
-    limp_odd_gear: int = _int(1, 5)
-    limp_even_gear: int = _int(2, 6)
+    overrev_radps: float = number('rad/s', 100.0, 1200.0)
+    stall_open_radps: float = number('rad/s', 0.0, 500.0)
+    plausibility_tolerance: float = number('1', 0.0, 1.0, low_open=True)
+    plausibility_min_speed_radps: float = number('rad/s', 0.0, 1000.0)
+    plausibility_time_s: float = number('s', 0.0, 10.0)
+    stale_timeout_s: float = number('s', 0.0, 10.0, low_open=True)
+    recovery_time_s: float = number('s', 0.0, 60.0)
+    pressure_tolerance_pa: float = number('Pa', 0.0, 1e7, low_open=True)
+    pressure_fault_time_s: float = number('s', 0.0, 10.0, low_open=True)
+    sync_failures_for_fault: int = integer(1, 100)
+    limp_odd_gear: int = integer(1, 5)
+    limp_even_gear: int = integer(2, 6)
 
 
 @dataclass(frozen=True)
 class ThermalCalibration:
     """Clutch energy / temperature estimate per clutch: C_th dT/dt = T_c |slip| - G (T - T_oil)."""
 
-    heat_capacity_j_per_k: float = _num('J/K', 0.0, 1e7, low_open=True)
-    cooling_w_per_k: float = _num('W/K', 0.0, 1e6)
-    oil_temperature_c: float = _num('degC', -40.0, 200.0)
-    derate_temperature_c: float = _num('degC', 0.0, 1000.0)
-    open_temperature_c: float = _num('degC', 0.0, 1000.0)
-    recover_temperature_c: float = _num('degC', 0.0, 1000.0)
-    derate_engine_torque_nm: float = _num('N m', 0.0, 2000.0)
+    heat_capacity_j_per_k: float = number('J/K', 0.0, 1e7, low_open=True)
+    cooling_w_per_k: float = number('W/K', 0.0, 1e6)
+    oil_temperature_c: float = number('degC', -40.0, 200.0)
+    derate_temperature_c: float = number('degC', 0.0, 1000.0)
+    open_temperature_c: float = number('degC', 0.0, 1000.0)
+    recover_temperature_c: float = number('degC', 0.0, 1000.0)
+    derate_engine_torque_nm: float = number('N m', 0.0, 2000.0)
 
 
 @dataclass(frozen=True)
 class ModeCalibration:
-    schedule_file: str = _text()
+    schedule_file: str = text()
 
 
 @dataclass(frozen=True)
 class DefaultsCalibration:
-    mode: str = _text()
-    upshift_profile: str = _text()
-    downshift_power_on_profile: str = _text()
-    downshift_power_off_profile: str = _text()
-    launch_profile: str = _text()
-    shift_profiles_file: str = _text()
-    launch_profiles_file: str = _text()
+    mode: str = text()
+    upshift_profile: str = text()
+    downshift_power_on_profile: str = text()
+    downshift_power_off_profile: str = text()
+    launch_profile: str = text()
+    shift_profiles_file: str = text()
+    launch_profiles_file: str = text()
 
 
 @dataclass(frozen=True)
 class MainCalibration:
-    vehicle: VehicleCalibration = _section(VehicleCalibration)
-    clutch_model: ClutchModelCalibration = _section(ClutchModelCalibration)
-    shift: ShiftCalibration = _section(ShiftCalibration)
-    selection: SelectionCalibration = _section(SelectionCalibration)
-    launch: LaunchCalibration = _section(LaunchCalibration)
-    protection: ProtectionCalibration = _section(ProtectionCalibration)
-    thermal: ThermalCalibration = _section(ThermalCalibration)
-    modes: dict = _named(ModeCalibration)
-    defaults: DefaultsCalibration = _section(DefaultsCalibration)
+    vehicle: VehicleCalibration = section(VehicleCalibration)
+    clutch_model: ClutchModelCalibration = section(ClutchModelCalibration)
+    shift: ShiftCalibration = section(ShiftCalibration)
+    selection: SelectionCalibration = section(SelectionCalibration)
+    launch: LaunchCalibration = section(LaunchCalibration)
+    protection: ProtectionCalibration = section(ProtectionCalibration)
+    thermal: ThermalCalibration = section(ThermalCalibration)
+    modes: dict = named(ModeCalibration)
+    defaults: DefaultsCalibration = section(DefaultsCalibration)
 
 
 # ------------------------------------------------------------------------------- schedules
@@ -227,12 +201,11 @@ class MainCalibration:
 class ScheduleCalibration:
     """Paper Fig. 4: threshold vehicle speeds (m/s) of each shift curve at each throttle breakpoint."""
 
-    throttle: tuple[float, ...] = _table('1', 0.0, 1.0, increasing=True)
-    upshift: dict = field(metadata={'kind': 'curves', 'names': UPSHIFTS, 'unit': 'm/s', 'low': 0.0, 'high': 100.0})
-    downshift: dict = field(metadata={'kind': 'curves', 'names': DOWNSHIFTS, 'unit': 'm/s', 'low': 0.0,
-                                      'high': 100.0})
-    min_hysteresis_mps: float = _num('m/s', 0.0, 50.0)
-    min_time_in_gear_s: float = _num('s', 0.0, 30.0)
+    throttle: tuple[float, ...] = table('1', 0.0, 1.0, increasing=True)
+    upshift: dict = curves(UPSHIFTS, 'm/s', 0.0, 100.0)
+    downshift: dict = curves(DOWNSHIFTS, 'm/s', 0.0, 100.0)
+    min_hysteresis_mps: float = number('m/s', 0.0, 50.0)
+    min_time_in_gear_s: float = number('s', 0.0, 30.0)
 
 
 # -------------------------------------------------------------------------------- profiles
@@ -240,150 +213,65 @@ class ScheduleCalibration:
 class PhaseTable:
     """A rising and a falling curve over one ramp counter (counts of ``shift.counter_period_s``)."""
 
-    counter: tuple[float, ...] = _table('counts', 0.0, 10000.0, increasing=True)
-    rising: tuple[float, ...] = _table('1', 0.0, 5.0)
-    falling: tuple[float, ...] = _table('1', 0.0, 5.0)
+    counter: tuple[float, ...] = table('counts', 0.0, 10000.0, increasing=True)
+    rising: tuple[float, ...] = table('1', 0.0, 5.0)
+    falling: tuple[float, ...] = table('1', 0.0, 5.0)
 
 
 @dataclass(frozen=True)
 class InertiaTable:
     """Inertia (speed) phase: feed-forward multiplier and engine torque reduction over the ramp counter."""
 
-    counter: tuple[float, ...] = _table('counts', 0.0, 10000.0, increasing=True)
-    multiplier: tuple[float, ...] = _table('1', 0.0, 5.0)
-    torque_reduction: tuple[float, ...] = _table('1', 0.0, 1.0)
+    counter: tuple[float, ...] = table('counts', 0.0, 10000.0, increasing=True)
+    multiplier: tuple[float, ...] = table('1', 0.0, 5.0)
+    torque_reduction: tuple[float, ...] = table('1', 0.0, 1.0)
 
 
 @dataclass(frozen=True)
 class ShiftProfileCalibration:
     """One named pressure-profile set of a clutch-to-clutch shift (paper Figs. 10-11)."""
 
-    fill_time_s: float = _num('s', 0.0, 1.0)
-    fill_level: float = _num('1', 0.0, 2.0)
-    release_level: float = _num('1', 0.0, 5.0)
-    torque_phase: PhaseTable = _section(PhaseTable)
-    inertia_phase: InertiaTable = _section(InertiaTable)
-    inertia_time_per_slip_s: float = _num('s/(rad/s)', 0.0, 1.0)
-    inertia_time_min_s: float = _num('s', 0.0, 5.0, low_open=True)
-    inertia_time_max_s: float = _num('s', 0.0, 5.0, low_open=True)
-    feedback_kp_nm_per_radps: float = _num('N m/(rad/s)', 0.0, 1000.0)
-    feedback_ki_nm_per_rad: float = _num('N m/rad', 0.0, 100000.0)
-    feedback_authority: float = _num('1', 0.0, 10.0)
+    fill_time_s: float = number('s', 0.0, 1.0)
+    fill_level: float = number('1', 0.0, 2.0)
+    release_level: float = number('1', 0.0, 5.0)
+    torque_phase: PhaseTable = section(PhaseTable)
+    inertia_phase: InertiaTable = section(InertiaTable)
+    inertia_time_per_slip_s: float = number('s/(rad/s)', 0.0, 1.0)
+    inertia_time_min_s: float = number('s', 0.0, 5.0, low_open=True)
+    inertia_time_max_s: float = number('s', 0.0, 5.0, low_open=True)
+    feedback_kp_nm_per_radps: float = number('N m/(rad/s)', 0.0, 1000.0)
+    feedback_ki_nm_per_rad: float = number('N m/rad', 0.0, 100000.0)
+    feedback_authority: float = number('1', 0.0, 10.0)
 
 
 @dataclass(frozen=True)
 class ShiftProfilesCalibration:
-    upshift: dict = _named(ShiftProfileCalibration)
-    downshift_power_on: dict = _named(ShiftProfileCalibration)
-    downshift_power_off: dict = _named(ShiftProfileCalibration)
+    upshift: dict = named(ShiftProfileCalibration)
+    downshift_power_on: dict = named(ShiftProfileCalibration)
+    downshift_power_off: dict = named(ShiftProfileCalibration)
 
 
 @dataclass(frozen=True)
 class LaunchProfileCalibration:
     """One named launch profile (paper Figs. 6-7)."""
 
-    counter: tuple[float, ...] = _table('counts', 0.0, 100000.0, increasing=True)
-    pressure: tuple[float, ...] = _table('1', 0.0, 5.0)
-    target_throttle: tuple[float, ...] = _table('1', 0.0, 1.0, increasing=True)
-    target_engine_speed_radps: tuple[float, ...] = _table('rad/s', 30.0, 1000.0)
-    kp_nm_per_radps: float = _num('N m/(rad/s)', 0.0, 1000.0)
-    ki_nm_per_rad: float = _num('N m/rad', 0.0, 100000.0)
-    landing_slip_radps: float = _num('rad/s', 0.0, 1000.0)
+    counter: tuple[float, ...] = table('counts', 0.0, 100000.0, increasing=True)
+    pressure: tuple[float, ...] = table('1', 0.0, 5.0)
+    target_throttle: tuple[float, ...] = table('1', 0.0, 1.0, increasing=True)
+    target_engine_speed_radps: tuple[float, ...] = table('rad/s', 30.0, 1000.0)
+    kp_nm_per_radps: float = number('N m/(rad/s)', 0.0, 1000.0)
+    ki_nm_per_rad: float = number('N m/rad', 0.0, 100000.0)
+    landing_slip_radps: float = number('rad/s', 0.0, 1000.0)
 
 
 @dataclass(frozen=True)
 class LaunchProfilesCalibration:
-    launch: dict = _named(LaunchProfileCalibration)
+    launch: dict = named(LaunchProfileCalibration)
 
 
 # ------------------------------------------------------------------------------- validation
-def _number(path: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CalibrationError(f'{path}: expected a number, got {value!r}')
-    number = float(value)
-    if not math.isfinite(number):
-        raise CalibrationError(f'{path}: expected a finite number, got {value!r}')
-    return number
-
-
-def _check_range(path: str, number: float, meta: Mapping[str, Any]) -> None:
-    low, high, unit = meta['low'], meta['high'], meta['unit']
-    too_low = number <= low if meta.get('low_open') else number < low
-    if too_low or number > high:
-        bracket = '(' if meta.get('low_open') else '['
-        raise CalibrationError(f'{path}: value {number!r} is outside {bracket}{low}, {high}] {unit}')
-
-
-def _numbers(path: str, seq: Any, meta: Mapping[str, Any]) -> tuple[float, ...]:
-    if isinstance(seq, (str, bytes)) or not isinstance(seq, (list, tuple)) or not seq:
-        raise CalibrationError(f'{path}: expected a non-empty list of numbers, got {seq!r}')
-    numbers = tuple(_number(f'{path}[{i}]', v) for i, v in enumerate(seq))
-    for i, number in enumerate(numbers):
-        _check_range(f'{path}[{i}]', number, meta)
-    if meta.get('increasing'):
-        for i in range(1, len(numbers)):
-            if numbers[i] <= numbers[i - 1]:
-                raise CalibrationError(f'{path}[{i}]: value {numbers[i]!r} does not increase on {numbers[i - 1]!r}')
-    return numbers
-
-
-def build(cls: type, raw: Any, path: str) -> Any:
-    """Validate a mapping against the dataclass ``cls`` and build it; errors name ``path.field``."""
-    if not isinstance(raw, Mapping):
-        raise CalibrationError(f'{path or "<top>"}: expected a mapping, got {raw!r}')
-    known = {f.name: f for f in dataclasses.fields(cls)}
-    prefix = f'{path}.' if path else ''
-    unknown = sorted(set(raw) - set(known), key=str)
-    if unknown:
-        raise CalibrationError(f'{prefix}{unknown[0]}: unknown field (value {raw[unknown[0]]!r})')
-    values = {}
-    for name, fdef in known.items():
-        fpath = prefix + name
-        if name not in raw:
-            raise CalibrationError(f'{fpath}: missing')
-        meta, value = fdef.metadata, raw[name]
-        kind = meta['kind']
-        if kind == 'number':
-            number = _number(fpath, value)
-            _check_range(fpath, number, meta)
-            values[name] = number
-        elif kind == 'int':
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise CalibrationError(f'{fpath}: expected a whole number, got {value!r}')
-            _check_range(fpath, value, meta)
-            values[name] = value
-        elif kind == 'table':
-            values[name] = _numbers(fpath, value, meta)
-        elif kind == 'text':
-            if not isinstance(value, str) or not value:
-                raise CalibrationError(f'{fpath}: expected a non-empty string, got {value!r}')
-            values[name] = value
-        elif kind == 'section':
-            values[name] = build(meta['cls'], value, fpath)
-        elif kind == 'named':
-            if not isinstance(value, Mapping) or not value:
-                raise CalibrationError(f'{fpath}: expected a mapping of names to sets, got {value!r}')
-            values[name] = {str(k): build(meta['cls'], v, f'{fpath}.{k}') for k, v in value.items()}
-        elif kind == 'curves':
-            if not isinstance(value, Mapping):
-                raise CalibrationError(f'{fpath}: expected a mapping of shift curves, got {value!r}')
-            extra = sorted(set(value) - set(meta['names']), key=str)
-            if extra:
-                raise CalibrationError(f'{fpath}.{extra[0]}: unknown shift curve (expected {list(meta["names"])})')
-            curves = {}
-            for curve in meta['names']:
-                if curve not in value:
-                    raise CalibrationError(f'{fpath}.{curve}: missing')
-                curves[curve] = _numbers(f'{fpath}.{curve}', value[curve], meta)
-            values[name] = curves
-        else:  # pragma: no cover - a programming error in this module
-            raise AssertionError(kind)
-    return cls(**values)
-
-
 def _same_length(path: str, values: tuple, length: int, against: str) -> None:
-    if len(values) != length:
-        raise CalibrationError(f'{path}: has {len(values)} values, {against} has {length}')
+    checked_config.same_length(path, values, length, against, CalibrationError)
 
 
 def _check_main(c: MainCalibration) -> None:
@@ -429,11 +317,11 @@ def _check_schedule(s: ScheduleCalibration) -> None:
     if s.throttle[0] != 0.0 or s.throttle[-1] != 1.0:
         raise CalibrationError(f'throttle: must run from 0 to 1, got {list(s.throttle)!r}')
     for group, names in (('upshift', UPSHIFTS), ('downshift', DOWNSHIFTS)):
-        curves = getattr(s, group)
+        speeds = getattr(s, group)
         for name in names:
-            _same_length(f'{group}.{name}', curves[name], n, 'throttle')
+            _same_length(f'{group}.{name}', speeds[name], n, 'throttle')
         for lower, higher in zip(names, names[1:]):
-            for i, (a, b) in enumerate(zip(curves[lower], curves[higher])):
+            for i, (a, b) in enumerate(zip(speeds[lower], speeds[higher])):
                 if b <= a:
                     raise CalibrationError(f'{group}.{higher}[{i}]: value {b!r} is not above {group}.{lower}[{i}] '
                                            f'{a!r} (curves must rise with the gear)')
@@ -487,59 +375,22 @@ class Calibration:
 
     def replace(self, **sections: Mapping[str, Any]) -> 'Calibration':
         """Copy with fields of main-file sections changed, e.g. ``replace(shift={'fill_timeout_s': 0.1})``."""
-        document = _as_document(self.main)
-        for section, changes in sections.items():
-            if section not in document or not isinstance(document[section], dict):
-                raise CalibrationError(f'{section}: unknown calibration section')
-            for key, value in changes.items():
-                if key not in document[section]:
-                    raise CalibrationError(f'{section}.{key}: unknown field (value {value!r})')
-                document[section][key] = value
-        main = build(MainCalibration, document, '')
+        document = checked_config.with_changes(checked_config.as_document(self.main), sections, CalibrationError)
+        main = checked_config.build(MainCalibration, document, '', CalibrationError)
         _check_main(main)
         return dataclasses.replace(self, main=main)
 
 
-def _as_document(obj: Any) -> Any:
-    if dataclasses.is_dataclass(obj):
-        return {f.name: _as_document(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
-    if isinstance(obj, dict):
-        return {k: _as_document(v) for k, v in obj.items()}
-    if isinstance(obj, tuple):
-        return list(obj)
-    return obj
-
-
 def config_directory() -> Path:
     """The calibration files: beside the package in a source tree, or under share/ after colcon build."""
-    source_tree = Path(__file__).resolve().parents[2] / 'config'
-    if (source_tree / MAIN_FILE).is_file():
-        return source_tree
-    try:
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-    except ImportError as error:  # pragma: no cover - only outside a ROS environment
-        raise CalibrationError('dct_tcu: no config folder in the source tree and no ament index') from error
-    try:
-        return Path(get_package_share_directory('dct_tcu')) / 'config'
-    except PackageNotFoundError as error:
-        raise CalibrationError('dct_tcu: no config folder in the source tree or the ament index') from error
-
-
-def _read(path: Path) -> Any:
-    try:
-        text = path.read_text(encoding='utf-8')
-    except OSError as error:
-        raise CalibrationError(f'{path.name}: cannot read calibration file ({error.strerror})') from error
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise CalibrationError(f'{path.name}: not valid YAML ({error})') from error
+    return checked_config.config_directory('dct_tcu', Path(__file__).resolve().parents[2], MAIN_FILE,
+                                           CalibrationError)
 
 
 def _load_file(path: Path, cls: type, check) -> Any:
-    document = _read(path)
+    document = checked_config.read_yaml(path, path.name, 'calibration', CalibrationError)
     try:
-        value = build(cls, document, '')
+        value = checked_config.build(cls, document, '', CalibrationError)
         check(value)
     except CalibrationError as error:
         raise CalibrationError(f'{path.name}: {error}') from None
@@ -561,13 +412,14 @@ def load_calibration(path: str | Path | None = None) -> Calibration:
     launch_profiles = _load_file(folder / main.defaults.launch_profiles_file, LaunchProfilesCalibration,
                                  _check_launch)
     d = main.defaults
-    for what, name, table in (('upshift_profile', d.upshift_profile, shift_profiles.upshift),
-                              ('downshift_power_on_profile', d.downshift_power_on_profile,
-                               shift_profiles.downshift_power_on),
-                              ('downshift_power_off_profile', d.downshift_power_off_profile,
-                               shift_profiles.downshift_power_off),
-                              ('launch_profile', d.launch_profile, launch_profiles.launch)):
-        if name not in table:
-            raise CalibrationError(f'{main_path.name}: defaults.{what}: value {name!r} is not one of {sorted(table)}')
+    for what, name, profiles in (('upshift_profile', d.upshift_profile, shift_profiles.upshift),
+                                 ('downshift_power_on_profile', d.downshift_power_on_profile,
+                                  shift_profiles.downshift_power_on),
+                                 ('downshift_power_off_profile', d.downshift_power_off_profile,
+                                  shift_profiles.downshift_power_off),
+                                 ('launch_profile', d.launch_profile, launch_profiles.launch)):
+        if name not in profiles:
+            raise CalibrationError(f'{main_path.name}: defaults.{what}: value {name!r} is not one of '
+                                   f'{sorted(profiles)}')
     return Calibration(main, schedules, shift_profiles, launch_profiles, str(main_path))
 
