@@ -163,25 +163,42 @@ def _cmd_run(args):
     except ScenarioError as error:
         print(f'dct-sim run: {error}', file=sys.stderr)
         return 2
-    from dct_scenarios.runner import RunError, TcuUnavailableError, load_factory, run_scenario
+    from dct_scenarios.runner import run_scenario
+
+    output = None if args.no_record else Path(args.out or default_output(scenario.name))
+    # Ctrl-C and SIGTERM end the run early; the runner finishes the recording and returns.
+    return _closed_loop('run', args, lambda factory, **options: run_scenario(
+        scenario, output, tcu_factory=factory, profile=args.profile, mode=args.mode, **options),
+        failures=(ScenarioError,))
+
+
+def _closed_loop(command, args, start, usage_errors=(), failures=()):
+    """What ``run`` and ``resim`` share: the ``--tcu`` factory, the progress bar, the run and its summary.
+
+    ``start(factory, progress=..., log_level=...)`` runs the closed loop and returns its RunSummary. Exit
+    codes: 2 for ``usage_errors`` (the input cannot be used), 1 for a TCU that cannot be loaded, a
+    ``RunError`` or one of ``failures``, 130 when interrupted, else 0.
+    """
+    from dct_scenarios.runner import RunError, TcuUnavailableError, load_factory
 
     try:
         factory = load_factory(args.tcu) if args.tcu else None
     except TcuUnavailableError as error:
-        print(f'dct-sim run: {error}', file=sys.stderr)
+        print(f'dct-sim {command}: {error}', file=sys.stderr)
         return 1
-    output = None if args.no_record else Path(args.out or default_output(scenario.name))
     progress = _Progress()
     try:
-        # Ctrl-C and SIGTERM end the run early; the runner finishes the recording and returns.
-        summary = run_scenario(scenario, output, tcu_factory=factory, profile=args.profile, mode=args.mode,
-                               progress=None if args.quiet else progress,
-                               log_level='info' if args.verbose else 'warn')
-    except (ScenarioError, RunError) as error:
-        progress.end()
-        print(f'dct-sim run: {error}', file=sys.stderr)
-        return 1
-    return _finish_run('run', summary, progress)
+        summary = start(factory, progress=None if args.quiet else progress,
+                        log_level='info' if args.verbose else 'warn')
+    except usage_errors as error:
+        code, text = 2, str(error)
+    except (RunError, *failures) as error:
+        code, text = 1, str(error)
+    else:
+        return _finish_run(command, summary, progress)
+    progress.end()
+    print(f'dct-sim {command}: {text}', file=sys.stderr)
+    return code
 
 
 def _read_for_analysis(command, path):
@@ -339,34 +356,17 @@ def _cmd_compare(args):
 
 def _cmd_resim(args):
     from dct_scenarios.resimulation import ResimulationError, resimulate
-    from dct_scenarios.runner import RunError, TcuUnavailableError, load_factory
     from dct_scenarios.scenario import ScenarioError
 
     recording, _code = _read_for_analysis('resim', args.file)
     if recording is None:
         return 2
-    try:
-        factory = load_factory(args.tcu) if args.tcu else None
-    except TcuUnavailableError as error:
-        print(f'dct-sim resim: {error}', file=sys.stderr)
-        return 1
     output = Path(args.out) if args.out else Path(args.file).with_name(Path(args.file).stem + '_resim.mcap')
-    progress = _Progress()
     with tempfile.TemporaryDirectory(prefix='dct_resim_') as temporary:
-        try:
-            summary = resimulate(recording, output, folder=args.scenario_dir or temporary, tcu_factory=factory,
-                                 profile=args.profile, mode=args.mode, calibration_file=args.calibration,
-                                 progress=None if args.quiet else progress,
-                                 log_level='info' if args.verbose else 'warn')
-        except (ResimulationError, ScenarioError) as error:
-            progress.end()
-            print(f'dct-sim resim: {error}', file=sys.stderr)
-            return 2
-        except RunError as error:
-            progress.end()
-            print(f'dct-sim resim: {error}', file=sys.stderr)
-            return 1
-    return _finish_run('resim', summary, progress)
+        return _closed_loop('resim', args, lambda factory, **options: resimulate(
+            recording, output, folder=args.scenario_dir or temporary, tcu_factory=factory, profile=args.profile,
+            mode=args.mode, calibration_file=args.calibration, **options),
+            usage_errors=(ResimulationError, ScenarioError))
 
 
 def _non_negative(text, what):
