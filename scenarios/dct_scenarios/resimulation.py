@@ -11,7 +11,10 @@ with the plant state's stamp it answered, every channel held (``previous``) unti
 are those of the recorded ``sensor_msgs/Joy`` (float32, written in full precision), so the new pedals
 messages carry the same numbers. The initial conditions (speed, gears, locked clutch), the end time and the
 TCU profile and mode come from the recording's ``dct_run`` metadata (written by the runner), the initial
-selector from the first recorded pedals. A grade over distance in the original scenario file (when it can
+selector from the first recorded pedals. The other plant and TCU parameters of the run (a plant parameter
+file, a TCU heartbeat period ...) come with their types from the ``dct_run_parameters`` metadata (JSON) and
+are passed on to the new run; a recording made before that metadata existed holds strings only, and is
+refused when its run set such parameters. A grade over distance in the original scenario file (when it can
 still be read) is kept over distance -- the hill stays where it is on the road if the new TCU drives
 differently; otherwise the recorded grade is played over time.
 
@@ -27,7 +30,9 @@ barrier, the pedals are the recorded ones, so every plant state and command is t
 from __future__ import annotations
 
 import csv
+import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -35,9 +40,9 @@ import yaml
 
 from dct_msgs_py import rows
 
+from .runner import RUN_METADATA, RUN_PARAMETERS_METADATA
 from .scenario import ScenarioError, load_scenario
 
-RUN_METADATA = 'dct_run'
 TABLE_COLUMNS = ('time_s', 'throttle', 'brake', 'grade_rad', 'selector', 'paddle_up', 'paddle_down')
 # Plant parameters a scenario sets (Scenario.plant_parameters), and the one the runner sets from the graph.
 SCENARIO_PLANT_PARAMETERS = ('initial_speed_mps', 'initial_odd_gear', 'initial_even_gear', 'initial_locked_clutch',
@@ -72,15 +77,124 @@ def _metadata_number(run, key, recording, kind=float):
     return value
 
 
-def recorded_tcu_parameters(recording) -> dict:
-    """The TCU node parameters of the recorded run that a scenario does not carry (a calibration file)."""
+def _typed_parameters(recording, entry):
+    """The run's ``entry`` ('plant' or 'tcu') parameters ``{name: value}`` with their types, or None for a
+    recording made before the runner wrote :data:`RUN_PARAMETERS_METADATA`."""
+    record = recording.metadata.get(RUN_PARAMETERS_METADATA)
+    if record is None:
+        return None
+    where = f'{recording.path}: {RUN_PARAMETERS_METADATA} metadata {entry}'
+    if entry not in record:
+        raise ResimulationError(f'{where}: missing (a recording made by dct-sim run has it)')
+    try:
+        values = json.loads(record[entry])
+    except json.JSONDecodeError as error:
+        raise ResimulationError(f'{where}: value {record[entry]!r} is not valid JSON ({error.msg})') from None
+    if not isinstance(values, dict):
+        raise ResimulationError(f'{where}: value {record[entry]!r} is not a mapping of parameter names to values')
+    return values
+
+
+def _string_parameters(recording, entry, re_creatable):
+    """The run's ``<entry>_*`` strings of an older recording ``{name: text}``, refused when the run set one
+    beyond ``re_creatable``: with their types unknown, those cannot be passed on."""
     run = _run_metadata(recording)
-    given = {key[len('tcu_'):]: value for key, value in run.items() if key.startswith('tcu_')}
-    unknown = sorted(set(given) - set(SCENARIO_TCU_PARAMETERS) - set(CARRIED_TCU_PARAMETERS))
+    prefix = f'{entry}_'
+    given = {key[len(prefix):]: value for key, value in run.items() if key.startswith(prefix)}
+    unknown = sorted(set(given) - set(re_creatable))
     if unknown:
-        raise ResimulationError(f'{recording.path}: the run set the TCU parameter(s) {", ".join(unknown)}, which a '
-                                f're-simulation cannot re-create (their types are not recorded)')
-    return {key: given[key] for key in CARRIED_TCU_PARAMETERS if key in given}
+        raise ResimulationError(f'{recording.path}: the run set the {entry.replace("tcu", "TCU")} parameter(s) '
+                                + ', '.join(f'{name}={given[name]}' for name in unknown)
+                                + f', which a re-simulation cannot re-create: the recording has no '
+                                f'{RUN_PARAMETERS_METADATA!r} metadata with their types')
+    return given
+
+
+def _check_declared(recording, entry, values, declared, node):
+    """Refuse a value whose name ``node`` does not declare in ``declared`` ({name: rclpy Parameter.Type}), or
+    whose type is not the declared one (the node would not start with it)."""
+    from rclpy.parameter import Parameter
+
+    where = f'{recording.path}: {RUN_PARAMETERS_METADATA} metadata {entry}: parameter'
+    for name, value in values.items():
+        if name not in declared:
+            raise ResimulationError(f'{where} {name!r} (value {value!r}): the {node} declares no such parameter')
+        try:
+            kind = Parameter.Type.from_parameter_value(value)
+        except TypeError:
+            kind = None
+        if kind != declared[name]:
+            raise ResimulationError(f'{where} {name}: value {value!r} is not of its declared type '
+                                    f'{declared[name].name.lower()}')
+
+
+def recorded_plant_overrides(recording) -> dict:
+    """The plant node parameters of the recorded run that a scenario does not express (a parameter file,
+    a control period ...), with their types: ``plant_overrides`` of :func:`~dct_scenarios.runner.run_scenario`.
+    Raises :class:`ResimulationError` for a parameter the plant node does not declare or of another type,
+    and for an older recording (strings only) whose run set such parameters."""
+    typed = _typed_parameters(recording, 'plant')
+    if typed is None:
+        _string_parameters(recording, 'plant', SCENARIO_PLANT_PARAMETERS + RUNNER_PLANT_PARAMETERS)
+        return {}
+    from rclpy.parameter import Parameter
+
+    from dct_plant.plant_node import PARAMETERS
+
+    _check_declared(recording, 'plant', typed,
+                    {name: Parameter.Type.from_parameter_value(default) for name, (default, _o) in PARAMETERS.items()},
+                    'plant node (dct_plant.plant_node)')
+    return {name: value for name, value in typed.items()
+            if name not in SCENARIO_PLANT_PARAMETERS + RUNNER_PLANT_PARAMETERS}
+
+
+def _declared_types(tcu_factory, names):
+    """{name: Parameter.Type} of those of ``names`` that the TCU node of ``tcu_factory`` declares: a TCU node
+    declares its parameters when it starts, so one is started (in a context of its own) and asked."""
+    import rclpy
+    from rclpy.context import Context
+
+    from .runner import RunError
+
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        try:
+            node = tcu_factory(context=context, parameter_overrides=[])
+        except Exception as error:                  # noqa: BLE001 -- any TCU under test: say why
+            raise RunError(f'the TCU node cannot start (to list its parameters): {error}') from error
+        try:
+            return {name: node.get_parameter(name).type_ for name in names if node.has_parameter(name)}
+        finally:
+            node.destroy_node()
+    finally:
+        context.try_shutdown()
+
+
+def _tcu_parameters_given(recording):
+    """The run's TCU parameters: typed, else (an older recording) the strings a scenario carries."""
+    typed = _typed_parameters(recording, 'tcu')
+    if typed is None:
+        return _string_parameters(recording, 'tcu', SCENARIO_TCU_PARAMETERS + CARRIED_TCU_PARAMETERS)
+    return typed
+
+
+def recorded_tcu_parameters(recording, tcu_factory=None) -> dict:
+    """The TCU node parameters of the recorded run that a scenario does not carry (a calibration file, a
+    heartbeat period ...), with their types: ``tcu_parameters`` of :func:`~dct_scenarios.runner.run_scenario`.
+    Parameters beyond the calibration file are checked against those the TCU node of ``tcu_factory``
+    (default: the runner's) declares; :class:`ResimulationError` for one it does not declare or of another
+    type, and for an older recording (strings only) whose run set such parameters."""
+    given = _tcu_parameters_given(recording)
+    carried = {name: value for name, value in given.items() if name not in SCENARIO_TCU_PARAMETERS}
+    if set(carried) - set(CARRIED_TCU_PARAMETERS):
+        from .runner import default_tcu_factory
+
+        factory = tcu_factory if tcu_factory is not None else default_tcu_factory()
+        _check_declared(recording, 'tcu', carried, _declared_types(factory, carried),
+                        f'TCU node ({getattr(factory, "__qualname__", factory)})')
+    return carried
 
 
 def _initial_gear(odd, even, locked, recording):
@@ -164,12 +278,9 @@ def scenario_from_recording(recording, folder):
         recording = read_recording(recording)
     run = _run_metadata(recording)
     plant = {key[len('plant_'):]: value for key, value in run.items() if key.startswith('plant_')}
-    unknown = sorted(set(plant) - set(SCENARIO_PLANT_PARAMETERS) - set(RUNNER_PLANT_PARAMETERS))
-    if unknown:
-        raise ResimulationError(f'{recording.path}: the run set the plant parameter(s) '
-                                + ', '.join(f'{k}={plant[k]}' for k in unknown)
-                                + ', which a scenario cannot express')
-    recorded_tcu_parameters(recording)              # refuse what cannot be re-created before writing anything
+    # refuse what cannot be re-created before writing anything
+    recorded_plant_overrides(recording)
+    _tcu_parameters_given(recording)
     speed = _metadata_number(run, 'plant_initial_speed_mps', recording)
     odd, even, locked = (_metadata_number(run, f'plant_initial_{k}', recording, int)
                          for k in ('odd_gear', 'even_gear', 'locked_clutch'))
@@ -210,7 +321,8 @@ def resimulate(recording, output, *, folder, tcu_factory=None, profile=None, mod
                progress=None, log_level=None):
     """Re-simulate ``recording`` (path or Recording) into ``output`` with the scenario written to ``folder``:
     the recorded TCU profile, mode and calibration file unless ``profile``, ``mode`` or ``calibration_file``
-    is given; the TCU from ``tcu_factory`` (default: the runner's). Returns the runner's ``RunSummary``."""
+    is given, and the recorded plant and TCU parameters beyond those; the TCU from ``tcu_factory`` (default:
+    the runner's). Returns the runner's ``RunSummary``."""
     from .runner import run_scenario
 
     if isinstance(recording, (str, Path)):
@@ -219,9 +331,10 @@ def resimulate(recording, output, *, folder, tcu_factory=None, profile=None, mod
         recording = read_recording(recording)
     if calibration_file is not None and not Path(calibration_file).is_file():
         raise ScenarioError(f'{calibration_file}: no such calibration file')
+    tcu_parameters = recorded_tcu_parameters(recording, tcu_factory)
     scenario = scenario_from_recording(recording, folder)
-    tcu_parameters = recorded_tcu_parameters(recording)
     if calibration_file is not None:
         tcu_parameters['calibration_file'] = str(Path(calibration_file).resolve())
     return run_scenario(scenario, output, tcu_factory=tcu_factory, profile=profile, mode=mode,
-                        tcu_parameters=tcu_parameters, progress=progress, log_level=log_level)
+                        plant_overrides=recorded_plant_overrides(recording), tcu_parameters=tcu_parameters,
+                        progress=progress, log_level=log_level)

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import json
 import os
 import signal
 import threading
@@ -42,6 +43,10 @@ from dct_msgs_py import topics
 from .scenario import KMH_PER_MPS, Scenario, ScenarioError, load_scenario
 
 DEFAULT_TCU = 'dct_tcu.tcu_node:TcuNode'
+RUN_METADATA = 'dct_run'
+# MCAP metadata holds strings: the plant and TCU parameters of dct_run again, as JSON, so that a
+# re-simulation gets their types back
+RUN_PARAMETERS_METADATA = 'dct_run_parameters'
 TCU_PARAMETERS = ('profile', 'mode')
 PROGRESS_PERIOD_S = 0.5
 TICK_S = 0.1                     # the runner looks at progress, stalls and Ctrl-C this often (wall)
@@ -246,10 +251,12 @@ def run_scenario(scenario, output=None, *, tcu_factory=None, profile: str | None
             raise RunError(f'plant: {error}') from None
         nodes.append(plant)
         if recorder is not None:
-            recorder.add_metadata('dct_run', {
+            recorder.add_metadata(RUN_METADATA, {
                 'scenario': scenario.name, 'scenario_file': scenario.path, 'end_time_s': scenario.end_time_s,
                 'tcu': _factory_name(factory), **{f'tcu_{k}': v for k, v in tcu_wanted.items()},
                 **{f'plant_{k}': v for k, v in plant_parameters.items()}})
+            recorder.add_metadata(RUN_PARAMETERS_METADATA, {'plant': json.dumps(plant_parameters),
+                                                            'tcu': json.dumps(tcu_wanted)})
 
         waker = Waker(context, plant, TICK_S)
         nodes.append(waker.node)

@@ -9,6 +9,7 @@ a grade over distance stays over distance.
 """
 
 import dataclasses
+import json
 import shutil
 from pathlib import Path
 
@@ -181,7 +182,8 @@ def test_recordings_that_cannot_be_resimulated(runs, tmp_path, capsys):
         (with_run(plant_parameter_file='car.yaml'), 'plant parameter(s) parameter_file=car.yaml'),
         (with_run(plant_initial_even_gear='2'), 'gears 1 and 2 both meshed'),
         (with_run(plant_initial_speed_mps='fast'), "plant_initial_speed_mps: value 'fast' is not a number"),
-        (with_run(tcu_heartbeat_period_s='0.5'), 'TCU parameter(s) heartbeat_period_s'),
+        (with_run(tcu_heartbeat_period_s='0.5'), "TCU parameter(s) heartbeat_period_s=0.5, which a re-simulation "
+                                                 "cannot re-create: the recording has no 'dct_run_parameters'"),
     ]
     for bad, message in cases:
         with pytest.raises(ResimulationError) as error:
@@ -192,3 +194,80 @@ def test_recordings_that_cannot_be_resimulated(runs, tmp_path, capsys):
     assert cli.main(['resim', str(runs['base']), '--out', str(tmp_path / 'y.mcap'), '--calibration',
                      str(tmp_path / 'none.yaml'), '--quiet']) == 2
     assert 'none.yaml: no such calibration file' in capsys.readouterr().err
+
+
+PLANT_CONFIG = Path(__file__).parents[2] / 'dct_plant' / 'config' / 'paper_table1.yaml'
+
+
+@pytest.fixture(scope='module')
+def typed_run(tmp_path_factory):
+    """The 1->2 upshift cut to 5 s on a 10 % lighter car, its TCU's heartbeat every 0.25 s instead of 1 s."""
+    folder = tmp_path_factory.mktemp('typed')
+    lighter = folder / 'lighter.yaml'
+    text = PLANT_CONFIG.read_text()
+    assert 'mass_kg: 3000.0 ' in text
+    lighter.write_text(text.replace('mass_kg: 3000.0 ', 'mass_kg: 2700.0 '))
+    original = folder / 'typed.mcap'
+    run_scenario('paper_upshift_12_optimal', original,
+                 plant_overrides={'end_time_s': 5.0, 'parameter_file': str(lighter)},
+                 tcu_parameters={'heartbeat_period_s': 0.25})
+    return original
+
+
+def test_plant_and_tcu_parameters_are_recorded_with_their_types_and_carried(typed_run, tmp_path):
+    recording = read_recording(typed_run)
+    typed = recording.metadata['dct_run_parameters']
+    plant, tcu = json.loads(typed['plant']), json.loads(typed['tcu'])
+    assert plant['end_time_s'] == 5.0 and isinstance(plant['end_time_s'], float)
+    assert plant['parameter_file'].endswith('lighter.yaml') and plant['initial_odd_gear'] == 1
+    assert tcu == {'profile': 'optimal', 'mode': 'comfort', 'heartbeat_period_s': 0.25}
+    run = recording.metadata['dct_run']                     # the string entries stay, for older readers
+    assert run['plant_end_time_s'] == '5.0' and run['tcu_heartbeat_period_s'] == '0.25'
+
+    again = tmp_path / 'again.mcap'
+    summary = resimulate(typed_run, again, folder=tmp_path / 'scenario')
+    assert summary.sim_time_s == pytest.approx(5.0)
+    assert_loop_reproduced(typed_run, again)
+    # the heartbeats of 0.25 s: at least 4 statuses a second (the 1 s default gives one, plus the changes)
+    assert len(by_topic_bytes(again)['/dct/tcu/status']) >= 4 * 5
+    # without the parameter file (the packaged 3000 kg car) the same pedals drive another run
+    heavier = tmp_path / 'heavier.mcap'
+    plant.pop('parameter_file')
+    without_file = dataclasses.replace(recording, metadata={
+        **recording.metadata, 'dct_run_parameters': {**typed, 'plant': json.dumps(plant)}})
+    resimulate(without_file, heavier, folder=tmp_path / 'heavier')
+    assert by_topic_bytes(heavier)['/dct/plant/state'] != by_topic_bytes(typed_run)['/dct/plant/state']
+
+
+def test_typed_parameters_that_cannot_be_used_are_refused(typed_run, tmp_path, capsys, monkeypatch):
+    recording = read_recording(typed_run)
+    typed = recording.metadata['dct_run_parameters']
+
+    def with_typed(entry, text):
+        return dataclasses.replace(recording, metadata={
+            **recording.metadata, 'dct_run_parameters': {**typed, entry: text}})
+
+    plant, tcu = json.loads(typed['plant']), json.loads(typed['tcu'])
+    cases = [
+        (with_typed('plant', '{"end_time_s": 5.0,'),
+         """dct_run_parameters metadata plant: value '{"end_time_s": 5.0,' is not valid JSON"""),
+        (with_typed('tcu', '[1, 2]'), "dct_run_parameters metadata tcu: value '[1, 2]' is not a mapping"),
+        (with_typed('plant', json.dumps({**plant, 'gravity_mps2': 9.81})),
+         "plant: parameter 'gravity_mps2' (value 9.81): the plant node (dct_plant.plant_node) declares no such"),
+        (with_typed('plant', json.dumps({**plant, 'end_time_s': 5})),
+         'plant: parameter end_time_s: value 5 is not of its declared type double'),
+        (with_typed('tcu', json.dumps({**tcu, 'shift_speed': 2.0})),
+         "tcu: parameter 'shift_speed' (value 2.0): the TCU node (TcuNode) declares no such parameter"),
+        (with_typed('tcu', json.dumps({**tcu, 'heartbeat_period_s': '0.25'})),
+         "tcu: parameter heartbeat_period_s: value '0.25' is not of its declared type double"),
+    ]
+    for bad, message in cases:
+        with pytest.raises(ResimulationError) as error:
+            resimulate(bad, tmp_path / 'never.mcap', folder=tmp_path / 'x')
+        assert message in str(error.value) and str(typed_run) in str(error.value)
+        assert not (tmp_path / 'never.mcap').exists() and not (tmp_path / 'x').exists()
+    # dct-sim resim: bad input, exit code 2, the message on stderr
+    from dct_scenarios.analysis import reader
+    monkeypatch.setattr(reader, 'read_recording', lambda _path: cases[-2][0])
+    assert cli.main(['resim', str(typed_run), '--out', str(tmp_path / 'never.mcap'), '--quiet']) == 2
+    assert "'shift_speed' (value 2.0)" in capsys.readouterr().err
