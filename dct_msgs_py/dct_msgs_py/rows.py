@@ -215,7 +215,20 @@ DIAG_PLANT_LOCKSTEP = 'dct_plant: lockstep'    # WARN on out-of-order inputs or 
 DIAG_PLANT_STATUSES = (DIAG_PLANT_PEDALS, DIAG_PLANT_COMMAND, DIAG_PLANT_WATCHDOG, DIAG_PLANT_ENGINE,
                        DIAG_PLANT_LOCKSTEP)
 
+# /diagnostics statuses of the TCU node (DiagnosticStatus.name); hardware_id is 'dct_tcu'.
+TCU_HARDWARE_ID = 'dct_tcu'
+DIAG_TCU = 'dct_tcu'                           # heartbeat summary: worst level of the others
+DIAG_TCU_STATE = 'dct_tcu: state'              # ERROR while the last plant state was unusable / out of order
+DIAG_TCU_PEDALS = 'dct_tcu: pedals'            # ERROR while the last pedals message was rejected
+DIAG_TCU_FAULTS = 'dct_tcu: faults'            # ERROR while the TCU core has active faults (limp-home)
+DIAG_TCU_LOCKSTEP = 'dct_tcu: lockstep'        # WARN while a state waits long for its pedals
+DIAG_TCU_STATUSES = (DIAG_TCU_STATE, DIAG_TCU_PEDALS, DIAG_TCU_FAULTS, DIAG_TCU_LOCKSTEP)
+
 # /dct/tcu/status: one DiagnosticStatus named TCU_STATUS_NAME whose key-values use these keys
-# (first version; the TCU may add keys, it must not rename these).
+# (first version; the TCU may add keys, it must not rename these). The same message may also carry
+# one TCU_SHIFT_STATUS per shift finished at that step and one TCU_LAUNCH_STATUS per launch locked
+# up at that step, each with every field of the TCU's ShiftRecord / LaunchRecord as key-values.
 TCU_STATUS_NAME = 'dct_tcu'
 TCU_STATUS_KEYS = ('mode', 'selector', 'gear', 'target_gear', 'shift_phase', 'fault')
+TCU_SHIFT_STATUS = 'dct_tcu: shift'
+TCU_LAUNCH_STATUS = 'dct_tcu: launch'

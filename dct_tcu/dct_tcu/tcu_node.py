@@ -32,9 +32,11 @@ Bad input never stops the node and every state is answered, so the lockstep cann
 ``/dct/tcu/status`` (DiagnosticArray, stamped with the step's simulated time) carries the status
 ``dct_tcu`` whenever one of its keys other than the temperatures changes, and as a heartbeat every
 ``heartbeat_period_s`` of simulated time; a finished shift adds a status ``dct_tcu: shift`` with
-every field of its ``ShiftRecord``. ``/diagnostics``: ``dct_tcu: state``, ``dct_tcu: pedals``,
-``dct_tcu: faults``, ``dct_tcu: lockstep`` on events, all of them plus the summary ``dct_tcu`` in
-the heartbeat. Value formats: see :func:`value_text`.
+every field of its ``ShiftRecord``, and a launch whose clutch locked up a status ``dct_tcu: launch``
+with every field of its ``LaunchRecord`` (and ``time_to_lock_s``), both in the message of that step.
+``/diagnostics``: ``dct_tcu: state``, ``dct_tcu: pedals``, ``dct_tcu: faults``, ``dct_tcu: lockstep``
+on events, all of them plus the summary ``dct_tcu`` in the heartbeat. The names are the contract's
+(:mod:`dct_msgs_py.rows`). Value formats: see :func:`value_text`.
 """
 
 from __future__ import annotations
@@ -58,19 +60,7 @@ from .logic.calibration import MODES
 from .state_inputs import StateDecoder, to_inputs
 
 NODE_NAME = 'dct_tcu'
-HARDWARE_ID = 'dct_tcu'
 OK, WARN, ERROR = 0, 1, 2
-
-# /dct/tcu/status
-STATUS_NAME = rows.TCU_STATUS_NAME            # 'dct_tcu'
-SHIFT_STATUS_NAME = 'dct_tcu: shift'          # one per finished shift, every ShiftRecord field
-# /diagnostics
-DIAG_TCU = 'dct_tcu'                          # heartbeat summary: worst level of the others
-DIAG_STATE = 'dct_tcu: state'                 # ERROR while the last plant state was unusable / out of order
-DIAG_PEDALS = 'dct_tcu: pedals'               # ERROR while the last pedals message was rejected
-DIAG_FAULTS = 'dct_tcu: faults'               # ERROR while the core has active faults (limp-home)
-DIAG_LOCKSTEP = 'dct_tcu: lockstep'           # WARN while a state waits long for its pedals
-DIAG_STATUSES = (DIAG_STATE, DIAG_PEDALS, DIAG_FAULTS, DIAG_LOCKSTEP)
 
 # The profile families of the core (Tcu.set_profiles keywords) and the parameter of each.
 PROFILE_FAMILIES = ('upshift', 'downshift_power_on', 'downshift_power_off', 'launch')
@@ -223,12 +213,13 @@ class TcuNode(Node):
         self.answered_without_pedals = 0    # waiting state superseded: answered with the last valid pedals
         self.core_errors = 0
         self.shift_records_published = 0
+        self.launch_records_published = 0
 
         # Diagnostics.
-        self._statuses = {name: conv.diagnostic_status(name, OK, 'ok', hardware_id=HARDWARE_ID)
-                          for name in DIAG_STATUSES}
-        self._error_text = {DIAG_STATE: None, DIAG_PEDALS: None}
-        self._suppressed = {DIAG_STATE: 0, DIAG_PEDALS: 0}
+        self._statuses = {name: conv.diagnostic_status(name, OK, 'ok', hardware_id=rows.TCU_HARDWARE_ID)
+                          for name in rows.DIAG_TCU_STATUSES}
+        self._error_text = {rows.DIAG_TCU_STATE: None, rows.DIAG_TCU_PEDALS: None}
+        self._suppressed = {rows.DIAG_TCU_STATE: 0, rows.DIAG_TCU_PEDALS: 0}
         self.input_fault = 'none'           # node-level fault of the last step (status key input_fault)
         self._status_key = None
         self._fault_key = ((), 'none')
@@ -295,7 +286,7 @@ class TcuNode(Node):
         if changes:
             self.get_logger().info('now ' + ', '.join(changes))
             if self.last_ns is not None:
-                self._publish_status_if_changed(self.last_ns, [])
+                self._publish_status_if_changed(self.last_ns)
 
     def _on_reset_faults(self, _request, response):
         before = self.tcu.status().faults
@@ -307,7 +298,7 @@ class TcuNode(Node):
         self.get_logger().info(response.message)
         if self.last_ns is not None:
             self._publish_faults_if_changed(self.last_ns)
-            self._publish_status_if_changed(self.last_ns, [])
+            self._publish_status_if_changed(self.last_ns)
         return response
 
     # ------------------------------------------------------------------------------ inputs
@@ -360,12 +351,12 @@ class TcuNode(Node):
                     raise ValueError(f'pedals: {name}: value {value!r} is outside [0, 1]')
         except ValueError as error:
             self.pedals_rejected += 1
-            self._report(DIAG_PEDALS, ns, f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: '
-                                          f'{error}; using the last valid pedals',
-                         {'rejected': self.pedals_rejected}, key=str(error))
+            self._report(rows.DIAG_TCU_PEDALS, ns,
+                         f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: {error}; '
+                         'using the last valid pedals', {'rejected': self.pedals_rejected}, key=str(error))
             pedals = None
         else:
-            self._clear(DIAG_PEDALS, ns, 'pedals valid again', {'rejected': self.pedals_rejected})
+            self._clear(rows.DIAG_TCU_PEDALS, ns, 'pedals valid again', {'rejected': self.pedals_rejected})
         if not self.wait_for_pedals:
             self._pedals_ns = ns
             if pedals is not None:
@@ -406,7 +397,7 @@ class TcuNode(Node):
         if not decoded.ok:
             self.states_rejected += 1
             fault = f'state_{decoded.kind}'
-            self._report(DIAG_STATE, ns, f'plant state stamped {time_s:.9f} s: ' + '; '.join(
+            self._report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: ' + '; '.join(
                 p.removeprefix('plant state: ') for p in decoded.problems) + ': both clutches open',
                 {'rejected': self.states_rejected, 'kind': decoded.kind}, key='; '.join(decoded.problems))
         try:
@@ -414,23 +405,23 @@ class TcuNode(Node):
         except Exception as error:           # noqa: BLE001 -- the node must keep answering
             self.core_errors += 1
             fault = 'core_error'
-            self._report(DIAG_STATE, ns, f'TCU core raised {type(error).__name__}: {error} at t = {time_s:.3f} s: '
-                                         'both clutches open', {'core_errors': self.core_errors},
-                         key=f'core raised {type(error).__name__}: {error}')
+            self._report(rows.DIAG_TCU_STATE, ns,
+                         f'TCU core raised {type(error).__name__}: {error} at t = {time_s:.3f} s: both clutches open',
+                         {'core_errors': self.core_errors}, key=f'core raised {type(error).__name__}: {error}')
             out = self._safe_command()
         else:
             values = (out.clutch1_pressure_pa, out.clutch2_pressure_pa, out.torque_reduction_nm)
             if not all(math.isfinite(v) for v in values):
                 self.core_errors += 1
                 fault = 'core_error'
-                self._report(DIAG_STATE, ns, f'TCU core commanded non-finite values {values} at t = {time_s:.3f} s: '
-                                             'both clutches open', {'core_errors': self.core_errors},
-                             key='core commanded non-finite values')
+                self._report(rows.DIAG_TCU_STATE, ns,
+                             f'TCU core commanded non-finite values {values} at t = {time_s:.3f} s: both clutches open',
+                             {'core_errors': self.core_errors}, key='core commanded non-finite values')
                 out = self._safe_command()
             elif not decoded.ok:
                 out = TcuOutput(0.0, 0.0, out.odd_gear_target, out.even_gear_target, 0.0)
         if fault == 'none':
-            self._clear(DIAG_STATE, ns, 'plant state valid again', {'rejected': self.states_rejected})
+            self._clear(rows.DIAG_TCU_STATE, ns, 'plant state valid again', {'rejected': self.states_rejected})
         self.input_fault = fault
         self.last_ns = ns
         self.last_command = out
@@ -445,25 +436,26 @@ class TcuNode(Node):
     def _answer_out_of_order(self, ns, text):
         self.out_of_order += 1
         self.input_fault = 'state_out_of_order'
-        self._report(DIAG_STATE, self.time_ns, f'{text}: out of order, not given to the TCU core; answered '
-                                               'with both clutches open', {'out_of_order': self.out_of_order},
-                     key='out of order')
+        self._report(rows.DIAG_TCU_STATE, self.time_ns, f'{text}: out of order, not given to the TCU core; '
+                     'answered with both clutches open', {'out_of_order': self.out_of_order}, key='out of order')
         self._publish_command(ns, self._safe_command())
-        self._publish_status_if_changed(self.time_ns, [])
+        self._publish_status_if_changed(self.time_ns)
 
     def _publish_command(self, ns, out):
         self.command_pub.publish(conv.tcu_command_bytes(out, ns))
 
     def _after_step(self, ns):
-        records = self.tcu.pop_shift_records()
+        shifts = self.tcu.pop_shift_records()
+        launches = self.tcu.pop_launch_records()
         bucket = ns // self.heartbeat_ns
         # The core's cheap change token first: most steps change nothing that is published at once, and
-        # building the full status on each of them was a tenth of the node's cost.
+        # building the full status on each of them was a tenth of the node's cost. A finished shift or
+        # launch is news of its own, whether or not the token changed with it.
         token = (self.tcu.status_key(), self.input_fault, tuple(self.profiles.values()))
-        if records or token != self._status_token or bucket != self._heartbeat_bucket:
+        if shifts or launches or token != self._status_token or bucket != self._heartbeat_bucket:
             self._status_token = token
             status = self.tcu.status()
-            self._publish_status_if_changed(ns, records, status)
+            self._publish_status_if_changed(ns, status, shifts, launches)
             self._publish_faults_if_changed(ns, status)
         self._clear_long_wait(ns)
         if bucket != self._heartbeat_bucket:
@@ -507,8 +499,9 @@ class TcuNode(Node):
             text += f'; fault {s.fault}, limp-home {s.limp_home}'
         if self.input_fault != 'none':
             text += f'; input {self.input_fault}'
-        return conv.diagnostic_status(STATUS_NAME, level, text,
-                                      [(k, value_text(v)) for k, v in values.items()], hardware_id=HARDWARE_ID)
+        return conv.diagnostic_status(rows.TCU_STATUS_NAME, level, text,
+                                      [(k, value_text(v)) for k, v in values.items()],
+                                      hardware_id=rows.TCU_HARDWARE_ID)
 
     @staticmethod
     def shift_record_status(record):
@@ -520,25 +513,43 @@ class TcuNode(Node):
             text += f' in {record.duration_s:.3f} s'
         if record.reason:
             text += f': {record.reason}'
-        return conv.diagnostic_status(SHIFT_STATUS_NAME, level, text,
-                                      [(k, value_text(v)) for k, v in data.items()], hardware_id=HARDWARE_ID)
+        return conv.diagnostic_status(rows.TCU_SHIFT_STATUS, level, text,
+                                      [(k, value_text(v)) for k, v in data.items()],
+                                      hardware_id=rows.TCU_HARDWARE_ID)
 
-    def _publish_status_if_changed(self, ns, records, status=None):
+    @staticmethod
+    def launch_record_status(record):
+        """The ``dct_tcu: launch`` DiagnosticStatus of a LaunchRecord that locked up: every field as key-value."""
+        text = (f'launch in {record.gear} locked up in {record.time_to_lock_s:.3f} s, '
+                f'{record.energy_j / 1000.0:.1f} kJ into the clutch')
+        return conv.diagnostic_status(rows.TCU_LAUNCH_STATUS, OK, text,
+                                      [(k, value_text(v)) for k, v in record.as_dict().items()],
+                                      hardware_id=rows.TCU_HARDWARE_ID)
+
+    def _publish_status_if_changed(self, ns, status=None, shifts=(), launches=()):
+        """The ``dct_tcu`` status when it changed (or for the heartbeat), with a ``dct_tcu: shift`` per
+        finished shift and a ``dct_tcu: launch`` per finished launch in the same message."""
         s = status or self.tcu.status()
         key = (_STATUS_CHANGE_FIELDS(s), self.input_fault, tuple(self.profiles.values()))
         heartbeat = ns // self.heartbeat_ns != self._heartbeat_bucket
-        if key == self._status_key and not records and not heartbeat:
+        if key == self._status_key and not shifts and not launches and not heartbeat:
             return
         self._status_key = key
         values = self.status_values(s)
+        shift_statuses = [self.shift_record_status(r) for r in shifts]
+        launch_statuses = [self.launch_record_status(r) for r in launches]
         array = self._DiagnosticArray()
         conv.set_stamp(array.header.stamp, ns)
-        array.status = [self._status_message(s, values), *(self.shift_record_status(r) for r in records)]
+        array.status = [self._status_message(s, values), *shift_statuses, *launch_statuses]
         self.status_pub.publish(array)
-        for record, status in zip(records, array.status[1:]):
+        logger = self.get_logger()
+        for record, shift_status in zip(shifts, shift_statuses):
             self.shift_records_published += 1
-            log = self.get_logger().info if conv.status_level(status) == OK else self.get_logger().warning
-            log(f'shift {status.message} (started at t = {record.start_s:.2f} s)')
+            log = logger.info if conv.status_level(shift_status) == OK else logger.warning
+            log(f'shift {shift_status.message} (started at t = {record.start_s:.2f} s)')
+        for record, launch_status in zip(launches, launch_statuses):
+            self.launch_records_published += 1
+            logger.info(f'{launch_status.message} (started at t = {record.start_s:.2f} s)')
 
     def _publish_faults_if_changed(self, ns, status=None):
         s = status or self.tcu.status()
@@ -558,10 +569,10 @@ class TcuNode(Node):
             text = (f'active faults {" ".join(s.faults)}, limp-home {s.limp_home}'
                     + (f'; new: ' + '; '.join(f'{f}: {details.get(f, "")}' for f in new) if new else ''))
             self.get_logger().error(text)
-            self._set_status(DIAG_FAULTS, ERROR, text, values, ns)
+            self._set_status(rows.DIAG_TCU_FAULTS, ERROR, text, values, ns)
         else:
             self.get_logger().info(f'faults cleared ({" ".join(sorted(before))})')
-            self._set_status(DIAG_FAULTS, OK, 'no active faults', values, ns)
+            self._set_status(rows.DIAG_TCU_FAULTS, OK, 'no active faults', values, ns)
 
     # --------------------------------------------------------------------------- diagnostics
     def _report(self, name, ns, text, values=(), key=None):
@@ -583,7 +594,7 @@ class TcuNode(Node):
 
     def _set_status(self, name, level, message, values, ns):
         status = conv.diagnostic_status(name, level, message, [(k, value_text(v)) for k, v in dict(values).items()],
-                                        hardware_id=HARDWARE_ID)
+                                        hardware_id=rows.TCU_HARDWARE_ID)
         self._statuses[name] = status
         self._publish_diagnostics([status], ns)
 
@@ -604,14 +615,15 @@ class TcuNode(Node):
             'states_rejected': self.states_rejected, 'pedals_rejected': self.pedals_rejected,
             'pedals_ignored_old': self.pedals_ignored_old, 'answered_without_pedals': self.answered_without_pedals,
             'core_errors': self.core_errors, 'shift_records': self.shift_records_published,
+            'launch_records': self.launch_records_published,
             'fault': s.fault, 'limp_home': s.limp_home,
         }
         text = 'ok' if worst == OK else 'see the dct_tcu: statuses'
-        return conv.diagnostic_status(DIAG_TCU, worst, text, [(k, value_text(v)) for k, v in values.items()],
-                                      hardware_id=HARDWARE_ID)
+        return conv.diagnostic_status(rows.DIAG_TCU, worst, text, [(k, value_text(v)) for k, v in values.items()],
+                                      hardware_id=rows.TCU_HARDWARE_ID)
 
     def _heartbeat(self, ns):
-        for name in (DIAG_STATE, DIAG_PEDALS):
+        for name in (rows.DIAG_TCU_STATE, rows.DIAG_TCU_PEDALS):
             if self._suppressed[name]:
                 self.get_logger().error(f'{name}: {self._suppressed[name]} more of the same: {self._error_text[name]}')
                 self._suppressed[name] = 0
@@ -629,12 +641,12 @@ class TcuNode(Node):
                     f'its pedals ({topics.PEDALS}); is a scenario node running? (wait_for_pedals: false '
                     'answers without)')
             self.get_logger().warning(text)
-            self._set_status(DIAG_LOCKSTEP, WARN, text, {'waiting_for': 'pedals'}, pending[0])
+            self._set_status(rows.DIAG_TCU_LOCKSTEP, WARN, text, {'waiting_for': 'pedals'}, pending[0])
 
     def _clear_long_wait(self, ns):
         if self._long_wait_warned:
             self._long_wait_warned = False
-            self._set_status(DIAG_LOCKSTEP, OK, 'lockstep running again', {}, ns)
+            self._set_status(rows.DIAG_TCU_LOCKSTEP, OK, 'lockstep running again', {}, ns)
 
 
 # ---------------------------------------------------------------------------------- main

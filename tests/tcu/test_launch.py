@@ -126,3 +126,37 @@ def test_creep_at_brake_release_in_the_plant():
     assert all(s.p1 <= L.hold_pressure_pa for s in held)
     assert trace.samples[-1].speed_mps > 0.5 and trace.samples[-1].engage_state == 'creep'
     assert trace.samples[-1].speed_mps < L.creep_speed_mps
+
+
+def _stop_and_go(t, state, tcu):
+    """A launch given up (throttle released before lock-up), a stop, a launch to lock-up, a stop, a launch."""
+    if 0.5 <= t < 2.0 or 6.0 <= t < 9.0 or t >= 14.0:
+        return Pedals(1.0)
+    return Pedals(0.0, brake=1.0 if t >= 2.0 else 0.0)
+
+
+def test_launch_records_are_popped_once_at_lock_up_and_a_given_up_launch_never():
+    tcu = Tcu()
+    popped = {}                     # step time -> records popped right after that step
+
+    def pop(sample):
+        popped[sample.time_s] = tcu.pop_launch_records()
+        return False
+
+    trace = drive(tcu, make_plant(), _stop_and_go, 17.0, stop=pop)
+    finished = {t: records for t, records in popped.items() if records}
+    assert [len(records) for records in finished.values()] == [1, 1]
+    (t_first, [first]), (t_second, [second]) = finished.items()
+    assert first.start_s == pytest.approx(6.0) and second.start_s == pytest.approx(14.0)
+    for step_time, record in ((t_first, first), (t_second, second)):
+        assert record.lockup_s == step_time                    # popped on the step it locked up
+        # The plant's own clutch 1 state: slipping through the launch, locked at or just after the lock-up.
+        during = [s.clutch1_state for s in trace.samples if record.start_s + 0.05 <= s.time_s < record.lockup_s]
+        assert during and set(during) == {1}
+        locked = trace.first(lambda s: s.time_s > record.start_s and s.clutch1_state == 2)
+        assert 0.0 <= locked.time_s - record.lockup_s <= 0.05
+    # The given-up launch from 0.5 s is kept but never finished; every record stays in launch_records.
+    given_up = tcu.launch_records[0]
+    assert given_up.start_s == pytest.approx(0.5) and given_up.lockup_s is None
+    assert tcu.launch_records == [given_up, first, second]
+    assert tcu.pop_launch_records() == []

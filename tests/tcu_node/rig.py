@@ -97,16 +97,21 @@ class Driver:
         found = [(conv.stamp_to_ns(a.header.stamp), s) for a in arrays for s in a.status if s.name == name]
         return [(ns, s) for ns, s in found if level is None or conv.status_level(s) == level]
 
-    def status_values(self, name='dct_tcu'):
+    def status_values(self, name=rows.TCU_STATUS_NAME):
         """(stamp, key-values) of every ``name`` status on /dct/tcu/status."""
         return [(ns, conv.status_values(s)) for ns, s in self.statuses(name)]
 
-    def speed_at(self, ns):
-        """Vehicle speed (m/s) of the plant state stamped ``ns``, read from the state stream's 'vehicle' row."""
+    def state_value(self, ns, row, slot):
+        """One value of the plant state stamped ``ns`` as the state stream carried it (``slot``: 'position',
+        'velocity' or 'effort')."""
         for msg in self.states:
             if conv.stamp_to_ns(msg.header.stamp) == ns:
-                return msg.velocity[list(msg.name).index(rows.StateRow.VEHICLE)]
+                return getattr(msg, slot)[list(msg.name).index(row)]
         raise KeyError(ns)
+
+    def speed_at(self, ns):
+        """Vehicle speed (m/s) of the plant state stamped ``ns``, read from the state stream's 'vehicle' row."""
+        return self.state_value(ns, rows.StateRow.VEHICLE, 'velocity')
 
 
 class Rig:

@@ -10,6 +10,7 @@ import math
 import pytest
 
 from dct_msgs_py import conversions as conv
+from dct_msgs_py import rows
 from dct_msgs_py.conversions import Pedals
 
 from .rig import PERIOD_NS, wot
@@ -53,7 +54,7 @@ def _drop_row(row):
     return change
 
 
-def _errors(driver, name='dct_tcu: state'):
+def _errors(driver, name=rows.DIAG_TCU_STATE):
     """The distinct ERROR statuses ``name`` on /diagnostics (an event, repeated by a heartbeat meanwhile)."""
     distinct = {}
     for _ns, s in driver.statuses(name, level=2, topic='diagnostics'):
@@ -92,7 +93,7 @@ def test_unreadable_state_opens_both_clutches_sets_a_fault_and_the_node_keeps_an
     values = dict(driver.status_values())[AT_NS]
     assert values['fault'] == 'INPUT_INVALID' and values['state'] == 'safe' and values['input_fault'] == kind
     assert values['limp_home'] == 'neutral'
-    faults = [s for _ns, s in driver.statuses('dct_tcu: faults', level=2, topic='diagnostics')]
+    faults = [s for _ns, s in driver.statuses(rows.DIAG_TCU_FAULTS, level=2, topic='diagnostics')]
     assert faults and 'INPUT_INVALID' in faults[0].message
     # The core holds the safe state until its inputs have been good for protection.recovery_time_s (0.5 s)...
     held = [c for ns in range(AT_NS, AT_NS + 40 * PERIOD_NS, PERIOD_NS) for c in driver.command_at(ns)]
@@ -100,7 +101,7 @@ def test_unreadable_state_opens_both_clutches_sets_a_fault_and_the_node_keeps_an
     # ... and drives again afterwards; the status and /diagnostics return to OK.
     assert driver.command_at(round(END_S * 1e9))[0].clutch1_pressure_pa > 0.0
     assert driver.status_values()[-1][1]['fault'] == 'none'
-    assert conv.status_level(driver.statuses('dct_tcu: state', topic='diagnostics')[-1][1]) == 0
+    assert conv.status_level(driver.statuses(rows.DIAG_TCU_STATE, topic='diagnostics')[-1][1]) == 0
     _assert_lockstep_went_on(rig)
     assert rig.tcu.states_rejected == 1
 
@@ -165,10 +166,10 @@ def test_rejected_pedals_keep_the_last_valid_pedals_and_are_reported(rig_factory
 
     rig = rig_factory(plant=[('end_time_s', END_S)], pedals=pedals).run()
     driver = rig.driver
-    errors = _errors(driver, 'dct_tcu: pedals')
+    errors = _errors(driver, rows.DIAG_TCU_PEDALS)
     assert len(errors) == 1 and 'throttle' in errors[0].message and 'nan' in errors[0].message
     command, = driver.command_at(AT_NS)
     assert command.clutch1_pressure_pa > 0.0                      # driven on the last valid pedals
     assert rig.tcu.pedals_rejected == 1 and driver.status_values()[-1][1]['fault'] == 'none'
-    assert conv.status_level(driver.statuses('dct_tcu: pedals', topic='diagnostics')[-1][1]) == 0
+    assert conv.status_level(driver.statuses(rows.DIAG_TCU_PEDALS, topic='diagnostics')[-1][1]) == 0
     _assert_lockstep_went_on(rig)

@@ -12,6 +12,7 @@ from dct_msgs_py import conversions as conv
 from dct_msgs_py import rows
 from dct_msgs_py.conversions import Pedals
 from dct_tcu.logic import ShiftRecord
+from dct_tcu.logic.launch import LaunchRecord
 
 from .rig import MPH, PERIOD_NS
 
@@ -51,7 +52,7 @@ def test_wot_from_standstill_launches_and_upshifts(wot_rig):
     assert all((c.odd_gear_target, c.even_gear_target) == (1, 2) for c in launch)
 
     # Shift records on /dct/tcu/status, every ShiftRecord field as a key.
-    records = driver.statuses('dct_tcu: shift')
+    records = driver.statuses(rows.TCU_SHIFT_STATUS)
     assert [(conv.status_values(s)['from_gear'], conv.status_values(s)['to_gear']) for _ns, s in records] == \
         [('1', '2'), ('2', '3')]
     ns_end, first = records[0]
@@ -74,11 +75,16 @@ def test_wot_from_standstill_launches_and_upshifts(wot_rig):
     after = commands[ns_end + PERIOD_NS]
     assert after.clutch1_pressure_pa == 0.0 and after.clutch2_pressure_pa > 0.0
 
+    # One launch, one launch status, published when clutch 1 locked up -- before the first shift.
+    [(launch_ns, launch)] = driver.statuses(rows.TCU_LAUNCH_STATUS)
+    assert float(conv.status_values(launch)['lockup_s']) == rig.tcu.tcu.launch_records[0].lockup_s
+    assert launch_ns < start_ns
+
     # /diagnostics: a heartbeat summary each simulated second, no errors.
-    summaries = driver.statuses('dct_tcu', topic='diagnostics')
+    summaries = driver.statuses(rows.DIAG_TCU, topic='diagnostics')
     assert len(summaries) >= 10
     assert conv.status_values(summaries[-1][1])['answered'] == '1000'
-    assert not [s for _ns, s in driver.statuses('dct_tcu: state', topic='diagnostics') if conv.status_level(s)]
+    assert not [s for _ns, s in driver.statuses(rows.DIAG_TCU_STATE, topic='diagnostics') if conv.status_level(s)]
 
 
 def test_commands_depend_only_on_the_messages(rig_factory):
@@ -103,3 +109,43 @@ def test_without_pedals_in_the_lockstep_the_last_pedals_are_used(rig_factory):
     assert first['selector'] == 'N' and first['state'] == 'neutral'    # the first state: no pedals yet
     assert last['selector'] == 'D' and last['fault'] == 'none'
     assert rig.plant.state.vehicle_speed_mps > 1.0                      # it launched on those pedals
+
+
+def _launch_stop_launch(t_s):
+    """Wide-open throttle from standstill at 0.5 s, brake to a stop from 4 s, launch again at 9 s."""
+    if 4.0 <= t_s < 9.0:
+        return Pedals(brake=1.0, selector='D')
+    return Pedals(throttle=1.0 if t_s >= 0.5 else 0.0, selector='D')
+
+
+def test_each_launch_publishes_one_launch_status_at_its_lock_up(rig_factory):
+    rig = rig_factory(plant=[('end_time_s', 11.5)], pedals=_launch_stop_launch).run()
+    driver, core = rig.driver, rig.tcu.tcu
+    with_launch = [a for a in driver.status if any(s.name == rows.TCU_LAUNCH_STATUS for s in a.status)]
+    assert len(with_launch) == 2 == len(core.launch_records)
+    for array, record in zip(with_launch, core.launch_records):
+        ns = conv.stamp_to_ns(array.header.stamp)
+        # In the message of its step, beside the dct_tcu status; one launch status in it.
+        assert array.status[0].name == rows.TCU_STATUS_NAME
+        [launch] = [s for s in array.status if s.name == rows.TCU_LAUNCH_STATUS]
+        values = conv.status_values(launch)
+        assert set(values) == {f.name for f in fields(LaunchRecord)} | {'time_to_lock_s'}
+        assert (int(values['gear']), values['profile']) == (record.gear, record.profile) == (1, 'optimal')
+        for name in ('start_s', 'lockup_s', 'energy_j', 'start_throttle', 'time_to_lock_s'):
+            assert float(values[name]) == getattr(record, name), name
+        assert conv.ns_to_seconds(ns) == record.lockup_s          # published on the step it locked up
+        assert float(values['energy_j']) > 0.0 and float(values['start_throttle']) == 1.0
+
+        # The plant's own state stream: from standstill, clutch 1 slipping through the launch and reported
+        # locked at or just after the lock-up time.
+        start_ns = conv.seconds_to_ns(record.start_s)
+        assert driver.speed_at(start_ns) < 0.1
+        clutch1 = {k: driver.state_value(k, rows.StateRow.CLUTCH1, 'position')
+                   for k in range(start_ns + 5 * PERIOD_NS, ns + 10 * PERIOD_NS, PERIOD_NS)}
+        assert {clutch1[k] for k in clutch1 if k < ns} == {1.0}
+        first_locked = min(k for k, state in clutch1.items() if state == 2.0)
+        assert ns <= first_locked <= ns + 5 * PERIOD_NS
+    starts = [r.start_s for r in core.launch_records]
+    assert starts == [pytest.approx(0.5), pytest.approx(9.0)]
+    summary = conv.status_values(driver.statuses(rows.DIAG_TCU, topic='diagnostics')[-1][1])
+    assert summary['launch_records'] == '2'

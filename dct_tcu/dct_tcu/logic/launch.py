@@ -25,7 +25,7 @@ A launch record (start, lock-up time, clutch energy) is kept in ``last_launch``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 from .calibration import LaunchCalibration
 from .clutch_model import ClutchModel
@@ -57,6 +57,11 @@ class LaunchRecord:
     @property
     def time_to_lock_s(self) -> float | None:
         return None if self.lockup_s is None else self.lockup_s - self.start_s
+
+    def as_dict(self) -> dict:
+        data = asdict(self)
+        data['time_to_lock_s'] = self.time_to_lock_s
+        return data
 
 
 class EngageControl:

@@ -109,6 +109,7 @@ class Tcu:
         self.shift_records: list[ShiftRecord] = []
         self.launch_records: list[LaunchRecord] = []
         self._unread = 0
+        self._launches_locked: list[LaunchRecord] = []   # locked up since the last pop_launch_records()
         self._gear_since = 0.0
         self._preselect_candidate = NEUTRAL
         self._preselect_since = 0.0
@@ -192,6 +193,17 @@ class Tcu:
         """Shift records finished since the last call (all of them stay in ``shift_records``)."""
         new = self.shift_records[len(self.shift_records) - self._unread:] if self._unread else []
         self._unread = 0
+        return new
+
+    def pop_launch_records(self) -> list[LaunchRecord]:
+        """Launch records finished -- the launch clutch locked up -- since the last call (all of them stay in
+        ``launch_records``). A launch given up before lock-up -- the throttle pressed again after a release
+        (a new launch), the selector to N, the safe state -- never finishes; it stays in ``launch_records``
+        with ``lockup_s`` None. Launches are recorded when they start, so the finished ones are not simply
+        the newest of ``launch_records``."""
+        if not self._launches_locked:
+            return []
+        new, self._launches_locked = self._launches_locked, []
         return new
 
     # ----------------------------------------------------------------------------------- step
@@ -455,9 +467,14 @@ class Tcu:
                             throttle=inputs.throttle, brake=inputs.brake, speed_mps=abs(ctx.speed),
                             gear_meshed=meshed)
         before = engage.last_launch
+        unlocked_before = before is not None and before.lockup_s is None
         pressure = engage.step(sig)
-        if engage.last_launch is not None and engage.last_launch is not before:
-            self.launch_records.append(engage.last_launch)
+        launch = engage.last_launch
+        if launch is not None:
+            if launch is not before:
+                self.launch_records.append(launch)
+            if launch.lockup_s is not None and (launch is not before or unlocked_before):
+                self._launches_locked.append(launch)
         if engage.locked:
             self.state = DRIVE
             self._gear_since = inputs.time_s

@@ -59,7 +59,6 @@ STATE_COLUMNS = tuple(f'{row}.{slot}'
 COMMAND_COLUMNS = tuple(f'{row}.{rows.SLOT_NAMES[slot]}' for row, slot, _f in rows.TCU_COMMAND_LAYOUT)
 PEDAL_COLUMNS = rows.PEDAL_AXES + rows.PEDAL_BUTTONS
 STATUS_KEYS_HELD = ('gear', 'target_gear', 'shift_phase')
-SHIFT_STATUS_NAME = 'dct_tcu: shift'
 
 _U16, _U32, _U64 = struct.Struct('<H'), struct.Struct('<I'), struct.Struct('<Q')
 _MESSAGE_HEAD = struct.Struct('<HIQQ')          # channel id, sequence, log time, publish time
@@ -573,7 +572,7 @@ def read_recording(path) -> Recording:
                         continue
                     held[key][0].append(k)
                     held[key][1].append(value)
-            elif name == SHIFT_STATUS_NAME:
+            elif name == rows.TCU_SHIFT_STATUS:
                 shift_records.append((stamp * 1e-9, values))
     status = {key: _hold(len(stamps), *held[key]) for key in STATUS_KEYS_HELD}
 
