@@ -3,12 +3,15 @@ gate limits and their parsing errors, and the command's exit codes and output on
 
 import json
 import math
+from pathlib import Path
 
 import pytest
 
 from dct_scenarios import cli
 from dct_scenarios.analysis import compare
 from dct_scenarios.analysis.metrics import SHIFT_FIELDS, SUMMARY_FIELDS
+
+GATE_FILE = Path(cli.__file__).parents[1] / 'gates' / 'shift_quality.yaml'
 
 
 def event(kind, from_gear, to_gear, start_s, **metrics):
@@ -125,6 +128,36 @@ def test_null_on_one_side_crosses_a_delta_limit_but_not_a_bound():
     assert 'null in the baseline only' in compare.crossed('max_change', 10.0, compare.Delta(None, 1.2))
     assert compare.crossed('max_increase', 0.0, compare.Delta(None, None)) is None
     assert compare.crossed('max', 0.0, compare.Delta(1.0, None)) is None
+
+
+def test_limits_on_null_metrics_are_skipped_and_listed():
+    # a power-off 2->3 (no torque hole ratio) and an upshift whose candidate has no settled torque
+    base = result(event('launch', 0, 1, 0.5, torque_hole_ratio=None),
+                  event('upshift', 1, 2, 3.0, torque_hole_ratio=0.6),
+                  event('upshift', 2, 3, 8.0, torque_hole_ratio=None))
+    cand = result(event('launch', 0, 1, 0.5, torque_hole_ratio=None),
+                  event('upshift', 1, 2, 3.0, torque_hole_ratio=0.55, overshoot_ratio=None),
+                  event('upshift', 2, 3, 8.0, torque_hole_ratio=None))
+    gate = compare.Gate().with_limit('torque_hole_ratio', 'max_decrease', 0.1) \
+        .with_limit('overshoot_ratio', 'max', 1.3)
+    comparison = compare.compare_results(base, cand)
+    assert compare.check(comparison, gate) == []          # 0.6 -> 0.55 is within 0.1; the nulls are not checked
+    skipped = compare.skipped_limits(comparison, gate)
+    assert [(s.metric, s.kind, s.reason, s.where) for s in skipped] == [
+        ('torque_hole_ratio', 'max_decrease', 'null in both runs', ('launch 0->1 #1', 'upshift 2->3 #1')),
+        ('overshoot_ratio', 'max', 'null in the candidate', ('upshift 1->2 #1',))]
+    report = compare.compare_runs(('a', base), [('b', cand)], gate)
+    lines = report.lines()
+    assert report.passed and lines[-2:] == ['  gate passed', 'PASS']
+    assert '  limit torque_hole_ratio max_decrease 0.1 skipped (null in both runs): launch 0->1 #1, upshift 2->3 #1' \
+        in lines
+    (candidate,) = report.as_dict()['candidates']
+    assert candidate['skipped_limits'][1] == {'metric': 'overshoot_ratio', 'limit_kind': 'max', 'limit': 1.3,
+                                              'reason': 'null in the candidate', 'where': ['upshift 1->2 #1']}
+    # the event table shows no delta for a null metric
+    row = next(line for line in lines if line.startswith('  upshift 2->3 #1'))
+    hole_column = [title for title, _m in compare.TABLE_COLUMNS].index('hole')
+    assert row[24:].split()[hole_column] == '-'
 
 
 def test_check_names_event_metric_values_and_limit():
@@ -253,6 +286,20 @@ def test_compare_exit_1_on_unmatched_shifts_and_a_summary_limit(upshift_recordin
     assert [(v['where'], v['metric']) for v in violations] == [
         ('launch 0->1 #1', 'unmatched'), ('upshift 1->2 #1', 'unmatched'), ('downshift 3->2 #1', 'unmatched'),
         ('downshift 2->1 #1', 'unmatched')]
+
+
+def test_power_off_downshifts_have_no_torque_hole_ratio_and_the_gate_skips_it(downshift_recording, capsys):
+    # the braking run's 3->2 and 2->1 are power-off (throttle 0): the engine drags, or idles, before them
+    assert cli.main(['analyze', str(downshift_recording), '--json']) == 0
+    shifts = json.loads(capsys.readouterr().out)['shifts']
+    assert [(s['kind'], s['throttle_at_start'], s['torque_hole_ratio']) for s in shifts] == [
+        ('downshift', 0.0, None), ('downshift', 0.0, None)]
+    assert cli.main(['compare', str(downshift_recording), str(downshift_recording), '--gate',
+                     str(GATE_FILE)]) == 0
+    out = capsys.readouterr().out
+    assert ('limit torque_hole_ratio max_decrease 0.1 skipped (null in both runs): downshift 3->2 #1, '
+            'downshift 2->1 #1') in out
+    assert out.rstrip().endswith('gate passed\nPASS')
 
 
 def test_compare_exit_2_on_bad_input(upshift_recording, tmp_path, capsys):

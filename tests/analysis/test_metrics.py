@@ -42,14 +42,32 @@ def test_vdv_of_a_sine_is_the_closed_form(f_hz, tolerance):
     assert metrics.vdv(t, weighted, begin, end) == pytest.approx(expected, rel=tolerance)
 
 
-def test_torque_hole_ratio_of_a_dip_of_known_depth():
+def test_torque_hole_ratio_of_a_dip_of_known_depth_on_a_power_on_shift():
     t = _t(3.0)
+    # 5:1 from the engine to the output shaft: 30 N m at the crank are 150 N m at the output
+    engine, output = np.full_like(t, 300.0), np.full_like(t, 60.0)
     torque = np.full_like(t, 200.0)
     dip = (t >= 1.0) & (t <= 1.2)
     torque[dip] = 200.0 - 150.0 * np.sin(np.pi * (t[dip] - 1.0) / 0.2)   # down to 50 N m at 1.1 s
-    assert metrics.torque_hole_ratio(t, torque, 1.0, 1.2) == pytest.approx(0.25, abs=1e-6)
-    assert metrics.torque_hole_ratio(t, np.full_like(t, 200.0), 1.0, 1.2) == pytest.approx(1.0)
-    assert metrics.torque_hole_ratio(t, np.zeros_like(t), 1.0, 1.2) is None
+    assert metrics.torque_hole_ratio(t, torque, 1.0, 1.2, output, engine) == pytest.approx(0.25, abs=1e-6)
+    flat = np.full_like(t, 200.0)
+    assert metrics.torque_hole_ratio(t, flat, 1.0, 1.2, output, engine) == pytest.approx(1.0)
+    # the threshold is 150 N m here: 160 N m before is power-on, 140 N m is not
+    assert metrics.torque_hole_ratio(t, torque - 40.0, 1.0, 1.2, output, engine) == pytest.approx(10.0 / 160.0)
+    assert metrics.torque_hole_ratio(t, torque - 60.0, 1.0, 1.2, output, engine) is None
+    # in 1st (10:1) the same 160 N m are 16 N m at the crank: not power-on
+    assert metrics.torque_hole_ratio(t, torque - 40.0, 1.0, 1.2, output / 2.0, engine) is None
+
+
+def test_torque_hole_ratio_is_null_on_a_power_off_shift():
+    t = _t(3.0)
+    engine, output = np.full_like(t, 300.0), np.full_like(t, 60.0)
+    coasting = np.full_like(t, -100.0)            # the engine braking: the old ratio max/level gave 0.5 here
+    coasting[(t >= 1.0) & (t <= 1.2)] = -50.0
+    assert metrics.torque_hole_ratio(t, coasting, 1.0, 1.2, output, engine) is None
+    assert metrics.torque_hole_ratio(t, np.zeros_like(t), 1.0, 1.2, output, engine) is None
+    reverse = np.full_like(t, -400.0)             # reverse drives with a negative torque at a negative speed
+    assert metrics.torque_hole_ratio(t, reverse, 1.0, 1.2, -output, engine) is None
 
 
 def test_overshoot_ratio_of_a_known_overshoot():
@@ -99,6 +117,7 @@ def _synthetic_upshift(duration=3.0):
     state['clutch2.effort'][:] = np.where(t >= 1.0, 80.0, 0.0)
     state['clutch2.velocity'][:] = np.where((t >= 1.0) & (t < 1.5), 50.0, 0.0)
     state['engine.velocity'][:] = 200.0
+    state['output_shaft.velocity'][:] = 40.0          # 5:1: the 300 N m are 60 N m at the crank, power-on
     state['hollow_shaft.velocity'][:] = 200.0
     state['solid_shaft.velocity'][:] = 150.0
     pedals = {c: np.zeros(n) for c in PEDAL_COLUMNS}
@@ -127,6 +146,22 @@ def test_detection_and_phases_of_a_synthetic_upshift():
     assert s['time_to_lock_s'] is None
     assert list(s) == list(metrics.SHIFT_FIELDS)
     assert list(summary) == list(metrics.SUMMARY_FIELDS)
+
+
+def test_a_coasting_upshift_has_no_torque_hole_ratio_and_its_other_metrics():
+    rec = _synthetic_upshift()
+    t = rec.t_s
+    # the driver lifted off: the engine drags the car, -150 N m at the output (-30 N m at the crank)
+    rec.state['output_shaft.effort'][:] = np.where((t >= 1.0) & (t < 1.15), -50.0, -150.0)
+    rec.pedals['throttle'][:] = 0.0
+    (coasting,) = metrics.analyze(rec)[1]
+    assert coasting['kind'] == 'upshift' and coasting['torque_hole_ratio'] is None
+    assert coasting['overshoot_ratio'] == pytest.approx(1.0)          # the settled torque is -150 N m
+    assert coasting['duration_s'] == pytest.approx(0.50)
+    # the same dip from +300 N m, power-on: 250 N m of 300 lost, min / before = 50 / 300
+    rec.state['output_shaft.effort'][:] = np.where((t >= 1.0) & (t < 1.15), 50.0, 300.0)
+    (power_on,) = metrics.analyze(rec)[1]
+    assert power_on['torque_hole_ratio'] == pytest.approx(50.0 / 300.0)
 
 
 def test_detection_of_a_synthetic_launch_and_downshift():

@@ -80,6 +80,23 @@ def synthetic_recording(shifts, duration, launch=None, scenario='synthetic'):
 UPSHIFT = (1, 2, 1.00, 1.15, 1.50)
 
 
+def power_on_and_off_recording():
+    """The built 1->2 upshift power-on, then a 2->1 downshift (start 2.00 s) after the driver lifted off at
+    1.80 s: -100 N m at the output, the engine dragging. The output shaft at 50 rad/s, 1/5 of the engine
+    speed: the power-on threshold of 30 N m at the crank is about 157 N m at the output."""
+    rec = synthetic_recording([UPSHIFT, (2, 1, 2.00, 2.15, 2.50)], 4.0)
+    rec.state['output_shaft.velocity'][:] = 50.0
+    rec.state['output_shaft.effort'][rec.t_s > 1.795] = -100.0
+    return rec
+
+
+def expected_upshift_hole():
+    """min / mean of 300 + 50 sin(3 t): the 10 steps 0.90 ... 0.99 s before the upshift, the torque phase
+    1.00 ... 1.15 s, where the sine falls, so its minimum is at 1.15 s."""
+    before = 300.0 + 50.0 * np.sin(3.0 * np.arange(90, 100) / FS)
+    return (300.0 + 50.0 * np.sin(3.0 * 1.15)) / np.mean(before)
+
+
 def _window(rec, begin_s, end_s):
     """The steps from begin_s to end_s (inclusive), independently of the plotting code."""
     keep = (rec.t_s > begin_s - 0.5 / FS) & (rec.t_s < end_s + 0.5 / FS)
@@ -203,6 +220,17 @@ def test_summary_figure_has_every_event_once_per_panel():
     assert upshift_starts == pytest.approx([3.0, 5.0, 7.0, 9.0])
     durations = dict((line.get_label(), line.get_ydata()) for line in figure.axes[0].lines)['upshift']
     assert durations == pytest.approx([0.5] * 4)
+
+
+def test_summary_figure_leaves_out_a_null_torque_hole_ratio():
+    shifts = metrics.analyze(power_on_and_off_recording())[1]
+    figure = plots.summary_figure(shifts)
+    hole_axis = figure.axes[[name for name, _label in plots.SUMMARY_PANELS].index('torque_hole_ratio')]
+    values = {line.get_label(): line.get_ydata() for line in hole_axis.lines}
+    assert values['upshift'] == pytest.approx([expected_upshift_hole()])
+    assert np.isnan(values['downshift']).all() and len(values['downshift']) == 1
+    low, high = hole_axis.get_ylim()
+    assert low <= expected_upshift_hole() <= high and low > -1.0        # no strongly negative point scales it
 
 
 def test_png_files_decode_and_carry_their_title(tmp_path):

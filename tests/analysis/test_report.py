@@ -9,7 +9,7 @@ from html.parser import HTMLParser
 
 import pytest
 
-from analysis.test_plots import UPSHIFT, synthetic_recording
+from analysis.test_plots import UPSHIFT, expected_upshift_hole, power_on_and_off_recording, synthetic_recording
 from dct_scenarios import cli
 from dct_scenarios.analysis import metrics, plots, report
 
@@ -110,6 +110,16 @@ def test_report_holds_every_event_row_and_metric_value(tmp_path):
     for field, (cell, unit) in summary_rows.items():
         assert _same(cell, summary[field]), field
     assert summary_rows['distance_m'][1] == 'm' and summary_rows['shift_count'] == ['2', '']
+
+
+def test_report_shows_a_dash_for_the_torque_hole_ratio_of_a_power_off_shift(tmp_path):
+    rec = power_on_and_off_recording()
+    summary, shifts = metrics.analyze(rec)
+    page = _parse(report.render_report(rec, summary, shifts, plots.write_run_plots(rec, tmp_path, shifts)))
+    header, upshift, downshift = page.tables['shifts']
+    column = [cell.split(' ')[0] for cell in header].index('torque_hole_ratio')
+    assert float(upshift[column]) == pytest.approx(expected_upshift_hole(), rel=5e-4)
+    assert downshift[column] == '–'
 
 
 def test_report_is_self_contained_and_embeds_the_figures(tmp_path):

@@ -25,9 +25,11 @@ rclpy, no recording access):
 
   Limit kinds: ``max`` / ``min`` bound the candidate's value; ``max_increase``, ``max_decrease``,
   ``max_change`` bound ``candidate - baseline`` (up, down, either way); the ``_ratio`` variants bound the
-  relative delta ``(candidate - baseline) / |baseline|``. A delta limit on a metric that is null on one
-  side only (e.g. no settled torque) is crossed: the value cannot be compared. Bad files raise
-  :class:`GateError` naming file, field and value.
+  relative delta ``(candidate - baseline) / |baseline|``. A limit on a metric that is null where the limit
+  looks -- the candidate's value for ``max`` / ``min``, both runs for a delta limit (e.g. the
+  ``torque_hole_ratio`` of a launch or a power-off shift) -- is skipped, and :func:`skipped_limits` lists
+  it; a delta limit on a metric that is null on one side only (e.g. no settled torque) is crossed: the
+  value cannot be compared. Bad files raise :class:`GateError` naming file, field and value.
 """
 
 from __future__ import annotations
@@ -363,15 +365,24 @@ def _show(value):
     return 'null' if value is None else f'{value:.4g}'
 
 
-def crossed(kind, limit, values: Delta) -> str | None:
-    """Why ``values`` cross the limit ``kind`` = ``limit`` (a short reason, '' when none is needed), or None."""
+def null_where_looked(kind, values: Delta) -> str | None:
+    """Why the limit ``kind`` cannot be checked on ``values`` -- the metric is null in the candidate (``max``,
+    ``min``) or in both runs (delta limits) -- or None when it can."""
     if kind in ('max', 'min'):
-        if values.candidate is None:
-            return None
+        return 'null in the candidate' if values.candidate is None else None
+    if values.baseline is None and values.candidate is None:
+        return 'null in both runs'
+    return None
+
+
+def crossed(kind, limit, values: Delta) -> str | None:
+    """Why ``values`` cross the limit ``kind`` = ``limit`` (a short reason, '' when none is needed), or None
+    (also when the limit cannot be checked: :func:`null_where_looked`)."""
+    if null_where_looked(kind, values) is not None:
+        return None
+    if kind in ('max', 'min'):
         over = values.candidate > limit if kind == 'max' else values.candidate < limit
         return '' if over else None
-    if values.baseline is None and values.candidate is None:
-        return None
     if values.delta is None:
         return f'null in the {"baseline" if values.baseline is None else "candidate"} only: cannot compare'
     amount = values.relative if kind.endswith('_ratio') else values.delta
@@ -383,23 +394,56 @@ def crossed(kind, limit, values: Delta) -> str | None:
     return '' if amount > limit else None
 
 
-def check(comparison: Comparison, gate: Gate) -> list:
-    """The :class:`Violation` s of ``comparison`` under ``gate``: summary first, then events in order."""
-    violations = []
+def _applied_limits(comparison: Comparison, gate: Gate):
+    """(where, metric, kind, limit, Delta) of every limit of ``gate`` on ``comparison``: the summary first,
+    then the events in order."""
     for metric, kinds in gate.limits.items():
         if metric in SUMMARY_METRICS:
             for kind, limit in kinds.items():
-                reason = crossed(kind, limit, comparison.summary[metric])
-                if reason is not None:
-                    violations.append(Violation('summary', metric, kind, limit, comparison.summary[metric], reason))
+                yield 'summary', metric, kind, limit, comparison.summary[metric]
     for event in comparison.events:
         for metric, kinds in gate.limits.items():
             if metric in EVENT_METRICS:
                 for kind, limit in kinds.items():
-                    reason = crossed(kind, limit, event.metrics[metric])
-                    if reason is not None:
-                        violations.append(Violation(event.label, metric, kind, limit, event.metrics[metric],
-                                                    reason))
+                    yield event.label, metric, kind, limit, event.metrics[metric]
+
+
+@dataclass(frozen=True)
+class SkippedLimit:
+    """A limit not checked on some events (or the summary): the metric is null where the limit looks."""
+
+    metric: str
+    kind: str
+    limit: float
+    reason: str
+    where: tuple                    # event labels, or ('summary',)
+
+    def line(self) -> str:
+        return f'{self.metric} {self.kind} {self.limit:g} skipped ({self.reason}): {", ".join(self.where)}'
+
+    def as_dict(self) -> dict:
+        return {'metric': self.metric, 'limit_kind': self.kind, 'limit': self.limit, 'reason': self.reason,
+                'where': list(self.where)}
+
+
+def skipped_limits(comparison: Comparison, gate: Gate) -> list:
+    """The :class:`SkippedLimit` s of ``gate`` on ``comparison``, one per limit and reason, in gate order."""
+    skipped = {}
+    for where, metric, kind, limit, values in _applied_limits(comparison, gate):
+        reason = null_where_looked(kind, values)
+        if reason is not None:
+            skipped.setdefault((metric, kind, limit, reason), []).append(where)
+    order = [(metric, kind) for metric, kinds in gate.limits.items() for kind in kinds]
+    return [SkippedLimit(*key, where=tuple(skipped[key])) for key in sorted(skipped, key=lambda k: order.index(k[:2]))]
+
+
+def check(comparison: Comparison, gate: Gate) -> list:
+    """The :class:`Violation` s of ``comparison`` under ``gate``: summary first, then events in order."""
+    violations = []
+    for where, metric, kind, limit, values in _applied_limits(comparison, gate):
+        reason = crossed(kind, limit, values)
+        if reason is not None:
+            violations.append(Violation(where, metric, kind, limit, values, reason))
     if gate.unmatched == 'fail':
         for label, start_s in comparison.missing:
             violations.append(Violation(label, 'unmatched', 'unmatched', 'fail',
@@ -420,11 +464,12 @@ TABLE_COLUMNS = (('dt_start', 'start_s'), ('dur_s', 'duration_s'), ('jerk', 'pea
 
 @dataclass
 class CandidateReport:
-    """One candidate's comparison and its violations."""
+    """One candidate's comparison, its violations and the limits skipped on null metrics."""
 
     name: str
     comparison: Comparison
     violations: list
+    skipped: list = field(default_factory=list)         # [SkippedLimit]
 
     @property
     def passed(self) -> bool:
@@ -462,6 +507,7 @@ class Report:
                 out.append(f'  missing in the candidate: {label} (baseline start {start_s:.3f} s)')
             for label, start_s in comp.added:
                 out.append(f'  added in the candidate: {label} (candidate start {start_s:.3f} s)')
+            out.extend(f'  limit {s.line()}' for s in c.skipped)
             if c.violations:
                 out.append(f'  gate FAILED: {len(c.violations)} limit(s) crossed')
                 out.extend(f'    {v.line()}' for v in c.violations)
@@ -478,7 +524,8 @@ class Report:
                     'events': [e.as_dict() for e in c.comparison.events],
                     'missing': [{'label': label, 'start_s': s} for label, s in c.comparison.missing],
                     'added': [{'label': label, 'start_s': s} for label, s in c.comparison.added],
-                    'violations': [v.as_dict() for v in c.violations]} for c in self.candidates]}
+                    'violations': [v.as_dict() for v in c.violations],
+                    'skipped_limits': [s.as_dict() for s in c.skipped]} for c in self.candidates]}
 
 
 def _cell(value, width):
@@ -499,5 +546,5 @@ def compare_runs(baseline, candidates, gate: Gate) -> Report:
     reports = []
     for name, result in candidates:
         comparison = compare_results(base_result, result, gate.match_tolerance_s)
-        reports.append(CandidateReport(name, comparison, check(comparison, gate)))
+        reports.append(CandidateReport(name, comparison, check(comparison, gate), skipped_limits(comparison, gate)))
     return Report(base_name, gate, reports)

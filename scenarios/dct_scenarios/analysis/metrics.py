@@ -50,7 +50,16 @@ Metrics (the *window* of an event is ``[start_s, end_s + SETTLE_S]``)
 
     ``torque_hole_ratio``: the minimum output shaft torque in the torque phase (start to release) over the
     output torque just before the shift (mean over ``BEFORE_S`` before the start): 1 = no dip, 0 = the
-    torque fell to zero. Null when that torque is below ``MIN_TORQUE_NM`` in magnitude.
+    torque fell to zero. Null unless the shift is **power-on**: that torque above what
+    ``POWER_ON_ENGINE_TORQUE_NM`` at the crank gives through the gear before the shift, i.e. output torque ×
+    output shaft speed > ``POWER_ON_ENGINE_TORQUE_NM`` × engine speed (means over the same ``BEFORE_S``).
+    On a coasting or power-off shift the engine does not drive: the torque before is near zero or negative,
+    and a ratio to it says nothing about a hole (it can be strongly negative). The threshold is referred to
+    the engine so that it is the same in every gear: 30 N m is above what a closed or idling throttle gives
+    (the plant's closed-throttle drag is -14 to -32 N m up to 3000 rpm, the idle governor's 15 % throttle
+    adds at most about 23 N m at 750 rpm; the shipped scenarios' power-off shifts stay below 13 N m) and
+    below the light-throttle shifts of the drive cycles (60 N m and more at 15 % throttle), about 10 % of
+    the engine's 310 N m peak.
 
     ``overshoot_ratio``: the peak output torque from the start of the inertia phase (the release; the
     pressure onset for launches) to ``SETTLE_S`` after lock-up over the settled output torque, the mean
@@ -88,6 +97,7 @@ SETTLE_S = 0.5
 SETTLED_S = 0.5
 BEFORE_S = 0.1
 MIN_TORQUE_NM = 1.0
+POWER_ON_ENGINE_TORQUE_NM = 30.0
 JERK_CUTOFF_HZ = 5.0
 TIE_UP_TORQUE_NM = 5.0
 
@@ -154,19 +164,30 @@ def _mask(t, begin, end):
     return (t >= begin - 1e-9) & (t <= end + 1e-9)
 
 
-def torque_hole_ratio(t, torque, start_s, release_s, before_s=BEFORE_S):
-    """min torque in [start, release] / mean torque in [start - before_s, start); None if that is ~0."""
-    before = torque[(t >= start_s - before_s - 1e-9) & (t < start_s - 1e-9)]
+def _mean_before(t, x, start_s, before_s):
+    """Mean of x over [start - before_s, start) (the last sample at or before the start when none is there),
+    None when the signal has none."""
+    before = x[(t >= start_s - before_s - 1e-9) & (t < start_s - 1e-9)]
     if len(before) == 0:
-        before = torque[t <= start_s + 1e-9][-1:]
-    level = float(np.mean(before)) if len(before) else 0.0
-    if abs(level) < MIN_TORQUE_NM:
+        before = x[t <= start_s + 1e-9][-1:]
+    return float(np.mean(before)) if len(before) else None
+
+
+def torque_hole_ratio(t, torque, start_s, release_s, output_speed, engine_speed, before_s=BEFORE_S):
+    """min torque in [start, release] / mean torque in [start - before_s, start); None unless the shift is
+    power-on: that torque times the output shaft speed above ``POWER_ON_ENGINE_TORQUE_NM`` times the engine
+    speed (means over the same time; see the module doc)."""
+    level = _mean_before(t, torque, start_s, before_s)
+    if level is None:
+        return None
+    power_w = level * _mean_before(t, output_speed, start_s, before_s)
+    # level > 0 too: in reverse a negative torque at a negative speed also drives the car, but its dip is a rise
+    if not (level > 0 and power_w > POWER_ON_ENGINE_TORQUE_NM * _mean_before(t, engine_speed, start_s, before_s)):
         return None
     inside = torque[_mask(t, start_s, release_s)]
     if len(inside) == 0:
         return None
-    low = float(np.min(inside)) if level > 0 else float(np.max(inside))
-    return low / level
+    return float(np.min(inside)) / level
 
 
 def overshoot_ratio(t, torque, from_s, lock_s, settle_s=SETTLE_S, settled_s=SETTLED_S):
@@ -292,6 +313,7 @@ def analyze(rec):
     speed = rec.velocity('vehicle')
     torque = rec.effort('output_shaft')
     engine = rec.velocity('engine')
+    output_speed = rec.velocity('output_shaft')
     shafts = np.maximum(rec.velocity('hollow_shaft'), rec.velocity('solid_shaft'))
     throttle = np.nan_to_num(rec.pedals['throttle'], nan=0.0)
     j = jerk(t, accel) if len(t) > 3 else np.zeros_like(t)
@@ -326,7 +348,8 @@ def analyze(rec):
             'throttle_at_start': float(throttle[e['start']]),
             'peak_jerk_mps3': float(np.max(np.abs(j[w][win]))) if win.any() else 0.0,
             'vdv_mps175': vdv(tw, aw[w], start_s, end_s + SETTLE_S),
-            'torque_hole_ratio': None if launch else _clean(torque_hole_ratio(tw, torque[w], start_s, release_s)),
+            'torque_hole_ratio': None if launch else _clean(torque_hole_ratio(tw, torque[w], start_s, release_s,
+                                                                              output_speed[w], engine[w])),
             'overshoot_ratio': _clean(overshoot_ratio(tw, torque[w], inertia_from, end_s)),
             'engine_flare_radps': flare,
             'tie_up_s': tie_up_time(tw, T1[w], T2[w], start_s, end_s),
