@@ -152,13 +152,16 @@ def _declared_types(tcu_factory, names):
     """{name: Parameter.Type} of those of ``names`` that the TCU node of ``tcu_factory`` declares: a TCU node
     declares its parameters when it starts, so one is started (in a context of its own) and asked."""
     import rclpy
+    import rclpy.logging
     from rclpy.context import Context
 
     from .runner import RunError
 
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'OFF')
+    default_log_level = rclpy.logging.get_logger_level('')
     context = Context()
-    rclpy.init(context=context)
+    # errors only: what this node logs on starting, the run's TCU logs again
+    rclpy.init(args=['--ros-args', '--log-level', 'error'], context=context)
     try:
         try:
             node = tcu_factory(context=context, parameter_overrides=[])
@@ -170,6 +173,7 @@ def _declared_types(tcu_factory, names):
             node.destroy_node()
     finally:
         context.try_shutdown()
+        rclpy.logging.set_logger_level('', default_log_level)     # --log-level set the process-wide default
 
 
 def _tcu_parameters_given(recording):
