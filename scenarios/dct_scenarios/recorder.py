@@ -18,24 +18,29 @@ The file follows the MCAP ``ros2`` profile:
   compressed (zstd by default, or lz4), with message indexes, statistics, summary and CRCs of every
   chunk, of the data section and of the summary.
 
-Threads and processes. :meth:`McapRecorder.write` only appends ``(channel, bytes, log time)`` to a
-deque (thread safe, no lock, no wake-up): the caller -- a subscription callback inside the lockstep --
-never waits for the file. A sender thread takes what has queued every few milliseconds and hands it,
-pickled, to a writer process (:mod:`dct_scenarios.mcap_writer`, started with the recorder, in its own
-session so that a Ctrl-C in the terminal reaches only the recording process), which does all the MCAP
-work on the other core under its own GIL: in this process that work held the GIL for about a tenth of
-each lockstep step.
+Processes. :meth:`McapRecorder.write` appends ``(channel, bytes, log time)`` to a batch; every
+``SEND_MESSAGES`` messages, or once ``SEND_PERIOD_S`` of wall time has passed since the last hand-over, the
+batch goes, pickled, in one pipe write to a writer process (:mod:`dct_scenarios.mcap_writer`, started with the
+recorder, in its own session so that a Ctrl-C in the terminal reaches only the recording process), which does
+all the MCAP work on the other core under its own GIL: in this process that work held the GIL for about a
+tenth of each lockstep step. No thread: a sender thread taking the queue every few milliseconds cost the
+lockstep about 30 us a step in GIL hand-overs (paper_wot with the recorder, side by side). The pipe is made
+large (up to 1 MiB); should the writer ever fall that far behind, the write waits for it, so memory stays
+bounded and nothing is dropped. :meth:`send_pending` hands over a partial batch (the recorder node calls it
+from a timer, so that little waits when messages stop coming).
 
 Crash safety. The writer process writes the file in place, unbuffered: every finished chunk is in the
 operating system's hands as soon as it is written. When the recording process dies (even by SIGKILL)
-the writer sees its input end and finishes the file with what it was sent (at most the last few
-milliseconds are lost); if the writer is killed too, every chunk written before stays readable by a
-sequential reader (at most ``flush_period_s`` of wall time is lost). :meth:`close` (also on SIGINT
-through the node or the runner) writes the last chunk, the summary and the footer.
+the writer sees its input end and finishes the file with what it was sent (at most the batch not yet
+handed over is lost: ``SEND_MESSAGES`` messages or ``SEND_PERIOD_S`` of wall time); if the writer is killed
+too, every chunk written before stays readable by a sequential reader (at most ``flush_period_s`` of wall
+time is lost). :meth:`close` (also on SIGINT through the node or the runner) writes the last chunk, the
+summary and the footer.
 """
 
 from __future__ import annotations
 
+import fcntl
 import os
 import pickle
 import struct
@@ -43,7 +48,6 @@ import subprocess
 import sys
 import threading
 import time
-from collections import deque
 from pathlib import Path
 
 from . import message_definitions as defs
@@ -51,7 +55,10 @@ from .mcap_writer import COMPRESSIONS
 
 DEFAULT_CHUNK_SIZE = 1024 * 1024
 DEFAULT_FLUSH_PERIOD_S = 1.0
-POLL_S = 0.005
+SEND_MESSAGES = 256               # messages per hand-over to the writer process
+SEND_PERIOD_S = 0.02              # ... or at the latest after this much wall time
+SEND_PERIOD_NS = round(SEND_PERIOD_S * 1e9)
+PIPE_SIZE = 1 << 20
 _CONTROL = 0                     # channel id 0 in the queue: a command for the writer process
 _LENGTH = struct.Struct('<I')
 
@@ -115,15 +122,18 @@ class McapRecorder:
             raise RecorderError(answer[1])
         self.compression = compression
         self.flush_period_s = flush_period_s
-        self._queue = deque()
-        self._lock = threading.Lock()             # channel registration (ids) only
+        self._fd = self._process.stdin.fileno()
+        try:
+            fcntl.fcntl(self._fd, fcntl.F_SETPIPE_SZ, PIPE_SIZE)
+        except OSError:                           # a lower pipe-max-size: the default pipe only waits sooner
+            pass
+        self._batch = []
+        self._sent_ns = time.monotonic_ns()
+        self._lock = threading.Lock()             # writes may come from several threads
         self._channels = {}                       # topic -> channel id
         self.counts = {}                          # topic -> messages written (known once closed)
-        self._closing = False
         self._closed = False
         self.error = None
-        self._thread = threading.Thread(target=self._run, name=f'mcap sender {self.path.name}', daemon=True)
-        self._thread.start()
 
     # ----------------------------------------------------------------------- caller side
     def add_channel(self, topic: str, type_name: str, offered_qos_profiles: str = '[]') -> int:
@@ -134,8 +144,8 @@ class McapRecorder:
             definition = defs.full_definition(type_name)   # fails here, in the caller, when one is missing
             channel_id = len(self._channels) + 1
             self._channels[topic] = channel_id
-        self._queue.append((_CONTROL, 'channel', channel_id, topic, type_name, definition,
-                            defs.type_hash(type_name), defs.starts_with_stamp(type_name), offered_qos_profiles))
+            self._batch.append((_CONTROL, 'channel', channel_id, topic, type_name, definition,
+                                defs.type_hash(type_name), defs.starts_with_stamp(type_name), offered_qos_profiles))
         return channel_id
 
     def channel(self, topic: str):
@@ -147,20 +157,33 @@ class McapRecorder:
         return tuple(self._channels)
 
     def write(self, channel_id: int, data, log_time_ns: int) -> None:
-        """Queue one message (the CDR bytes as received); returns at once."""
-        self._queue.append((channel_id, data, log_time_ns))
+        """Add one message (the CDR bytes as received) to the batch; hand the batch over when it is full
+        or due."""
+        with self._lock:
+            batch = self._batch
+            batch.append((channel_id, data, log_time_ns))
+            if len(batch) >= SEND_MESSAGES or time.monotonic_ns() - self._sent_ns >= SEND_PERIOD_NS:
+                self._send()
 
     def add_metadata(self, name: str, data: dict) -> None:
-        """Queue an MCAP metadata record (string keys and values)."""
-        self._queue.append((_CONTROL, 'metadata', name, {str(k): str(v) for k, v in data.items()}))
+        """Add an MCAP metadata record (string keys and values) to the batch."""
+        with self._lock:
+            self._batch.append((_CONTROL, 'metadata', name, {str(k): str(v) for k, v in data.items()}))
+
+    def send_pending(self) -> None:
+        """Hand over what is batched now, full or not."""
+        with self._lock:
+            if self._batch:
+                self._send()
 
     def close(self) -> None:
-        """Write what is queued, the summary and the footer; close the file. Idempotent."""
+        """Write what is batched, the summary and the footer; close the file. Idempotent."""
         if self._closed:
             return
-        self._closing = True
-        self._thread.join()
-        self._closed = True
+        with self._lock:
+            self._batch.append((_CONTROL, 'close'))
+            self._send()
+            self._closed = True
         answer = self._answer()
         self._process.stdin.close()
         self._process.wait()
@@ -172,35 +195,25 @@ class McapRecorder:
     def closed(self) -> bool:
         return self._closed
 
-    # ----------------------------------------------------------------------- sender thread
+    # ----------------------------------------------------------------------- hand-over
     def _answer(self):
         try:
             return pickle.load(self._process.stdout)
         except (EOFError, pickle.UnpicklingError) as error:
             return 'error', f'the writer process ended without an answer ({type(error).__name__})'
 
-    def _run(self):
-        queue, fd = self._queue, self._process.stdin.fileno()
+    def _send(self):
+        """The batch to the writer process (the lock held). When the writer is gone the batch is dropped
+        and the error kept: close() reports the writer's answer."""
+        batch, self._batch = self._batch, []
+        self._sent_ns = time.monotonic_ns()
+        if self.error is not None or self._closed:
+            return
+        payload = pickle.dumps(batch, protocol=pickle.HIGHEST_PROTOCOL)
         try:
-            while True:
-                closing = self._closing           # read before taking: nothing queued before close is missed
-                batch = [queue.popleft() for _ in range(len(queue))]
-                if closing:
-                    batch.append((_CONTROL, 'close'))
-                if batch:
-                    payload = pickle.dumps(batch, protocol=pickle.HIGHEST_PROTOCOL)
-                    _write_all(fd, _LENGTH.pack(len(payload)))
-                    _write_all(fd, payload)
-                if closing:
-                    break
-                if not batch:
-                    time.sleep(POLL_S)
-        except OSError as error:                  # the writer is gone; close() reports its answer
+            _write_all(self._fd, _LENGTH.pack(len(payload)) + payload)
+        except OSError as error:
             self.error = error
-            while not self._closing:              # keep the queue from growing until close()
-                queue.clear()
-                time.sleep(POLL_S)
-            queue.clear()
 
 
 def _write_all(fd, data) -> None:

@@ -2,7 +2,9 @@
 
 Raw subscriptions (``raw=True``): the callback gets the CDR bytes as they were on the wire and hands
 them, with the receive time, to :class:`dct_scenarios.recorder.McapRecorder`, whose writer process
-writes the file. Nothing is deserialized, and the lockstep never waits for the disk.
+writes the file. Nothing is deserialized, and the lockstep never waits for the disk. A wall-clock timer
+hands a partial batch over to the writer process every ``IDLE_SEND_PERIOD_S``, so that when messages stop
+coming (a paused or finished lockstep, a quiet topic) they still reach the file soon.
 
 Each subscription uses the contract's QoS for its topic (RELIABLE, KEEP_LAST 1000 for the lockstep
 topics): the recorder is not part of the barrier and may fall behind by up to the depth without losing
@@ -23,6 +25,7 @@ from __future__ import annotations
 import sys
 import time
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from dct_msgs_py import qos, topics
@@ -32,6 +35,7 @@ from .recorder import COMPRESSIONS, DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_PERIOD_S, 
 from .recorder import offered_qos_profiles_yaml
 
 NODE_NAME = 'dct_recorder'
+IDLE_SEND_PERIOD_S = 0.1
 ALL_TOPICS = tuple(topics.TOPIC_TYPES)
 
 PARAMETERS = {
@@ -115,6 +119,7 @@ class RecorderNode(Node):
             tap = _Tap(self, topic, topics.TOPIC_TYPES[topic])
             self._taps[topic] = tap
             self.create_subscription(topics.message_type(topic), topic, tap, qos.qos_for(topic), raw=True)
+        self.create_timer(IDLE_SEND_PERIOD_S, self.recorder.send_pending, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'recording {", ".join(wanted)} to {self.output} ({compression})')
 
     @property

@@ -149,6 +149,65 @@ def test_a_recording_process_killed_by_sigkill_leaves_a_finished_file(tmp_path):
     assert stamps == list(range(1, len(stamps) + 1))        # nothing missing up to the end
 
 
+def test_messages_that_stop_coming_reach_the_file_before_the_process_dies(tmp_path):
+    """Fewer messages than a batch, then quiet: the node's timer hands them over, so a SIGKILL after the
+    quiet loses none of them (without the timer they would wait in the batch for the next message)."""
+    from mcap.reader import make_reader
+
+    path = tmp_path / 'quiet.mcap'
+    script = textwrap.dedent(f'''
+        import time
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.parameter import Parameter
+        from rosgraph_msgs.msg import Clock
+        from dct_msgs_py import qos, topics
+        from dct_scenarios.recorder_node import RecorderNode
+        context = Context()
+        rclpy.init(context=context)
+        recorder = RecorderNode(context=context, parameter_overrides=[Parameter('output', value={str(path)!r}),
+                                                                      Parameter('flush_period_s', value=0.05)])
+        talker = rclpy.create_node('talker', context=context)
+        clock = talker.create_publisher(Clock, topics.CLOCK, qos.CLOCK_QOS)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(recorder)
+        executor.add_node(talker)
+        while clock.get_subscription_count() < 1:
+            executor.spin_once(timeout_sec=0.01)
+        for k in range(1, 8):
+            message = Clock()
+            message.clock.nanosec = k * 10_000_000
+            clock.publish(message)
+        end = time.monotonic() + 0.6
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        print(sum(recorder.received.values()), flush=True)
+        time.sleep(60)
+    ''')
+    child = subprocess.Popen([sys.executable, '-c', script], stdout=subprocess.PIPE, text=True,
+                             env=harness.multiprocess_env({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'OFF'}))
+    try:
+        assert child.stdout.readline().strip() == '7', 'the recorder did not receive the seven messages'
+        time.sleep(0.3)                       # the writer's flush period passes: the chunk is written
+    finally:
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:        # the writer finishes the file once its input ends
+        with open(path, 'rb') as stream:
+            try:
+                summary = make_reader(stream, validate_crcs=True).get_summary()
+            except Exception:                 # noqa: BLE001 -- not finished yet
+                summary = None
+        if summary is not None:
+            break
+        time.sleep(0.1)
+    assert summary is not None, 'the file was not finished after the recording process was killed'
+    with open(path, 'rb') as stream:
+        stamps = [m.publish_time for _s, c, m in make_reader(stream).iter_messages() if c.topic == topics.CLOCK]
+    assert stamps == [k * 10_000_000 for k in range(1, 8)]
+
+
 def test_every_chunk_written_before_the_writer_is_killed_stays_readable(tmp_path):
     from mcap.exceptions import EndOfFile
     from mcap.records import Chunk, Footer, Message
