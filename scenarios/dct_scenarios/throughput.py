@@ -27,8 +27,7 @@ Every figure is measured in this one command, on this machine, side by side:
     The messaging loop again with a fixed amount of busy work in the TCU stand-in's answer to each step
     (25, 50 and 100 us, holding the GIL as Python logic does), over 300 s of steps: the real-time factor and
     the ratio to the messaging limit that a closed loop doing only that much physics and control work per
-    step would reach. The messaging itself costs more once work sits between the messages (colder caches,
-    DDS threads that went idle), so this is what a ratio goal asks of the work per step.
+    step would reach: what a ratio goal asks of the work per step.
 
 Each closed-loop and messaging run is a fresh process (``python -m dct_scenarios.throughput --child ...``)
 so that its peak memory is its own and no run inherits another's caches or garbage; the step matrices
