@@ -233,14 +233,17 @@ def _fmt(value, width=9):
 def _cmd_analyze(args):
     import json
 
-    from dct_scenarios.analysis.metrics import analyze
+    from dct_scenarios.analysis.metrics import LAUNCH_LOCKUP_TOLERANCE_S, analyze, with_tcu_launch_records
 
     recording, code = _read_for_analysis('analyze', args.file)
     if recording is None:
         return code
     summary, shifts = analyze(recording)
+    events, unmatched = with_tcu_launch_records(shifts, recording.launch_records)
     if args.json:
-        print(json.dumps({'summary': summary, 'shifts': shifts}, indent=2))
+        tcu_launches = {'count': len(recording.launch_records), 'match_tolerance_s': LAUNCH_LOCKUP_TOLERANCE_S,
+                        'unmatched': [{'t_s': t_s, **record} for t_s, record in unmatched]}
+        print(json.dumps({'summary': summary, 'shifts': events, 'tcu_launch_records': tcu_launches}, indent=2))
         return _write_plots(args, recording, summary, shifts)
     print(f'{args.file}: {summary["sim_time_s"]:.2f} s simulated, {summary["distance_m"]:.1f} m, '
           f'max {summary["max_speed_mps"]:.2f} m/s, {summary["launch_count"]} launch(es), '
@@ -262,7 +265,33 @@ def _cmd_analyze(args):
             else:
                 cells.append(_fmt(shift[key]))
         print(' '.join(cells))
+    _print_tcu_launches(events, unmatched, len(recording.launch_records), LAUNCH_LOCKUP_TOLERANCE_S)
     return _write_plots(args, recording, summary, shifts)
+
+
+def _print_tcu_launches(events, unmatched, count, tolerance_s):
+    """The analyze table's launches beside the TCU's launch records, in lock-up order; the launches without a
+    record and the records without a launch have a row of their own."""
+    from dct_scenarios.analysis.metrics import clutch_of
+
+    print(f'TCU launch records (dct_tcu: launch): {count}; a record matches a launch of its gear locking up '
+          f'within {tolerance_s:g} s')
+    rows = []
+    for event in events:
+        if event['kind'] == 'launch':
+            matched = event['tcu_lockup_s'] is not None
+            rows.append((event['end_s'], f'0->{event["to_gear"]}', event['end_s'],
+                         event['clutch_energy_j'][clutch_of(event['to_gear'])], event['tcu_lockup_s'],
+                         event['tcu_energy_j'], event['tcu_profile'], 'matched' if matched else 'no record'))
+    for _t_s, record in unmatched:
+        rows.append((record['lockup_s'], f'0->{record["gear"]}', None, None, record['lockup_s'],
+                     record['energy_j'], record['profile'], 'no launch'))
+    if not rows:
+        return
+    print(' '.join(name.rjust(11) for name in ('gears', 'lock_s', 'E_J', 'tcu_lock_s', 'tcu_E_J', 'tcu_profile',
+                                               'match')))
+    for _order, *cells in sorted(rows, key=lambda row: row[0]):
+        print(' '.join(_fmt(cell, 11) for cell in cells))
 
 
 def _write_plots(args, recording, summary, shifts):
@@ -486,7 +515,7 @@ def build_parser():
                     'shift-quality metrics and a run summary (definitions in README "Analysis").')
     analyze.add_argument('file', metavar='FILE.mcap')
     analyze.add_argument('--json', action='store_true',
-                         help='print {"summary": {...}, "shifts": [...]} as JSON')
+                         help='print {"summary": {...}, "shifts": [...], "tcu_launch_records": {...}} as JSON')
     analyze.add_argument('--plots', metavar='DIR',
                          help='also write PNG figures (overview, each launch and shift, summary) and a '
                               'self-contained report.html into DIR (created); the files are listed')

@@ -1,4 +1,5 @@
-"""Fixtures of the analysis tests: one real closed-loop recording per session (the paper's 1->2 upshift)."""
+"""Fixtures of the analysis tests: real closed-loop recordings, one per session each (the paper's 1->2 upshift,
+its braking 3->2->1 downshifts, its WOT launch with the aggressive profile)."""
 
 import pytest
 
@@ -18,4 +19,13 @@ def downshift_recording(tmp_path_factory):
 
     path = tmp_path_factory.mktemp('analysis') / 'paper_downshift_32_brake.mcap'
     run_scenario('paper_downshift_32_brake', path)
+    return path
+
+
+@pytest.fixture(scope='session')
+def launch_recording(tmp_path_factory):
+    from dct_scenarios.runner import run_scenario
+
+    path = tmp_path_factory.mktemp('analysis') / 'paper_launch_aggressive.mcap'
+    run_scenario('paper_launch_aggressive', path)
     return path

@@ -4,7 +4,7 @@ import csv
 import json
 
 from dct_scenarios import cli
-from dct_scenarios.analysis.metrics import SHIFT_FIELDS, SUMMARY_FIELDS
+from dct_scenarios.analysis.metrics import SHIFT_FIELDS, SUMMARY_FIELDS, TCU_LAUNCH_FIELDS
 
 REQUIRED_CSV = ['time_s', 'throttle', 'brake', 'gear', 'target_gear', 'vehicle_speed_mps', 'vehicle_accel_mps2',
                 'distance_m', 'engine_speed_radps', 'engine_torque_nm', 'output_torque_nm', 'cl1_pressure_pa',
@@ -14,14 +14,14 @@ REQUIRED_CSV = ['time_s', 'throttle', 'brake', 'gear', 'target_gear', 'vehicle_s
 def test_analyze_json(upshift_recording, capsys):
     assert cli.main(['analyze', str(upshift_recording), '--json']) == 0
     report = json.loads(capsys.readouterr().out)
-    assert list(report) == ['summary', 'shifts']
+    assert list(report) == ['summary', 'shifts', 'tcu_launch_records']
     assert list(report['summary']) == list(SUMMARY_FIELDS)
     for name in ('sim_time_s', 'distance_m', 'max_speed_mps', 'shift_count'):
         assert name in report['summary']
     assert [(s['kind'], s['from_gear'], s['to_gear']) for s in report['shifts']] == [('launch', 0, 1),
                                                                                      ('upshift', 1, 2)]
     for shift in report['shifts']:
-        assert list(shift) == list(SHIFT_FIELDS)
+        assert list(shift) == list(SHIFT_FIELDS) + (list(TCU_LAUNCH_FIELDS) if shift['kind'] == 'launch' else [])
         assert set(shift['clutch_energy_j']) == {'clutch1', 'clutch2'}
     launch, upshift = report['shifts']
     assert launch['time_to_lock_s'] > 0 and upshift['time_to_lock_s'] is None

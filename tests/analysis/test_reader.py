@@ -12,6 +12,8 @@ from dct_scenarios.analysis.reader import (
 
 from scenarios.recordings import read_with_rosbags
 
+from .rewrite import rewrite_recording
+
 
 def _stamp(m):
     return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
@@ -115,26 +117,11 @@ def test_plant_state_of_the_wrong_type(tmp_path):
 
 @pytest.mark.parametrize('compression', ['lz4', 'none'])
 def test_other_chunk_compressions(upshift_recording, tmp_path, compression):
-    from mcap.reader import make_reader
-    from mcap.writer import CompressionType, Writer
+    from mcap.writer import CompressionType
 
     copy = tmp_path / f'{compression}.mcap'
-    with open(upshift_recording, 'rb') as source, open(copy, 'wb') as target:
-        reader = make_reader(source)
-        header = reader.get_header()
-        writer = Writer(target, compression=CompressionType.LZ4 if compression == 'lz4' else CompressionType.NONE,
-                        chunk_size=64 * 1024)
-        writer.start(profile=header.profile, library='test')
-        schemas, channels = {}, {}
-        for schema, channel, message in reader.iter_messages(log_time_order=False):
-            if schema.id not in schemas:
-                schemas[schema.id] = writer.register_schema(schema.name, schema.encoding, schema.data)
-            if channel.id not in channels:
-                channels[channel.id] = writer.register_channel(channel.topic, channel.message_encoding,
-                                                               schemas[schema.id], channel.metadata)
-            writer.add_message(channels[channel.id], message.log_time, message.data, message.publish_time,
-                               message.sequence)
-        writer.finish()
+    rewrite_recording(upshift_recording, copy, chunk_size=64 * 1024,
+                      compression=CompressionType.LZ4 if compression == 'lz4' else CompressionType.NONE)
     original, copied = read_recording(upshift_recording), read_recording(copy)
     assert copied.chunks > 1
     assert np.array_equal(original.stamp_ns, copied.stamp_ns)

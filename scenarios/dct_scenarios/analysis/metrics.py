@@ -1,7 +1,9 @@
 """Launches, upshifts and downshifts of a recording and their shift-quality metrics.
 
 Everything is computed from the plant's own signals (the plant state), so it works on any recording, with
-any TCU; the TCU's ``dct_tcu: shift`` records are not used. Definitions (also in README "Analysis"):
+any TCU; the TCU's ``dct_tcu: shift`` records are not used. The TCU's ``dct_tcu: launch`` records are set
+beside the launches found (:func:`with_tcu_launch_records`), not used for them. Definitions (also in README
+"Analysis"):
 
 Driving gear
     At each step the gear that carries the drive: the engaged gear of the shaft whose clutch is **locked**
@@ -79,6 +81,21 @@ Metrics (the *window* of an event is ``[start_s, end_s + SETTLE_S]``)
     ``clutch_energy_j``: per clutch ``{"clutch1": J, "clutch2": J}``, ``∫ |T · Δω| dt`` over start..lock-up,
     T the clutch's transmitted torque and Δω its slip (trapezoidal rule).
 
+TCU launch records
+    A launch event and a TCU launch record (``Recording.launch_records``) *match* when the record's gear is
+    the event's ``to_gear`` and its ``lockup_s`` lies within ``LAUNCH_LOCKUP_TOLERANCE_S`` (0.1 s) of the
+    event's ``end_s``; each event and each record is matched at most once, the closest pairs first. The two
+    lock-ups are different observations of one moment: the TCU declares lock-up when the slip it measures
+    has stayed within its ``lock_slip_radps`` for ``lock_count`` samples (3 at 100 Hz) or crossed zero, the
+    plant's clutch state becomes locked when the slip reaches zero under enough capacity, and the TCU's
+    command reaches the plant a step later -- on the paper's launches the TCU is 0.02 s ahead. 0.1 s, ten
+    control steps, leaves room for a slower approach of the slip, yet is far below a launch's own length
+    (about a second or more from rest), so no other launch can be taken for it. A matched launch gets the
+    record's fields as ``tcu_<field>`` (:data:`TCU_LAUNCH_FIELDS`; the gear is the event's own), an
+    unmatched one None in them; records that match no event are returned on their own, so that neither side
+    is dropped (a launch whose clutch sticks briefly and slips again, as on a hill start, locks in the
+    signals at its first stick and in the TCU's record at its final lock-up: both appear unmatched).
+
 Summary
     ``sim_time_s`` (last minus first stamp), ``distance_m`` (last minus first distance), ``max_speed_mps``,
     ``shift_count`` (upshifts + downshifts), ``launch_count``, and the energy balance of the plant's
@@ -100,11 +117,14 @@ MIN_TORQUE_NM = 1.0
 POWER_ON_ENGINE_TORQUE_NM = 30.0
 JERK_CUTOFF_HZ = 5.0
 TIE_UP_TORQUE_NM = 5.0
+LAUNCH_LOCKUP_TOLERANCE_S = 0.1
 
 SHIFT_FIELDS = ('kind', 'from_gear', 'to_gear', 'start_s', 'end_s', 'duration_s', 'torque_phase_s',
                 'inertia_phase_s', 'speed_at_start_mps', 'throttle_at_start', 'peak_jerk_mps3', 'vdv_mps175',
                 'torque_hole_ratio', 'overshoot_ratio', 'engine_flare_radps', 'tie_up_s', 'clutch_energy_j',
                 'time_to_lock_s')
+TCU_LAUNCH_FIELDS = ('tcu_profile', 'tcu_start_s', 'tcu_lockup_s', 'tcu_time_to_lock_s', 'tcu_energy_j',
+                     'tcu_start_throttle')
 SUMMARY_FIELDS = ('sim_time_s', 'distance_m', 'max_speed_mps', 'shift_count', 'launch_count',
                   'energy_residual_j', 'energy_residual_ratio')
 
@@ -358,6 +378,27 @@ def analyze(rec):
             'time_to_lock_s': end_s - start_s if launch else None,
         })
     return summarize(rec, shifts), shifts
+
+
+def with_tcu_launch_records(shifts, launch_records, tolerance_s=LAUNCH_LOCKUP_TOLERANCE_S):
+    """(events, unmatched records): ``shifts`` of :func:`analyze` with every launch copied and given the
+    :data:`TCU_LAUNCH_FIELDS` of the ``launch_records`` (``Recording.launch_records``, ``[(t_s, record)]``)
+    it matches, None in them when none does (see the module doc); the ``(t_s, record)`` that match no
+    launch, in their order."""
+    launches = [i for i, shift in enumerate(shifts) if shift['kind'] == 'launch']
+    pairs = sorted((gap, i, j) for i in launches for j, (_t, record) in enumerate(launch_records)
+                   if record['gear'] == shifts[i]['to_gear']
+                   and (gap := abs(shifts[i]['end_s'] - record['lockup_s'])) <= tolerance_s)
+    record_of = {}
+    for _gap, i, j in pairs:
+        if i not in record_of and j not in record_of.values():
+            record_of[i] = j
+    events = list(shifts)
+    for i in launches:
+        record = launch_records[record_of[i]][1] if i in record_of else {}
+        events[i] = {**shifts[i], **{name: record.get(name[len('tcu_'):]) for name in TCU_LAUNCH_FIELDS}}
+    taken = set(record_of.values())
+    return events, [entry for j, entry in enumerate(launch_records) if j not in taken]
 
 
 def energy_residual(rec, k=-1):

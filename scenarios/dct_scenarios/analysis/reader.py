@@ -16,7 +16,14 @@ objects. :func:`read_recording` walks the file once, record by record (one chunk
   summary) that otherwise grow by doubling and are trimmed in place at the end: memory is the arrays
   themselves plus one chunk.
 
-``/dct/tcu/status`` (a ``diagnostic_msgs/DiagnosticArray``, low rate) is decoded message by message.
+``/dct/tcu/status`` (a ``diagnostic_msgs/DiagnosticArray``, low rate) is decoded message by message. Its
+``dct_tcu: shift`` statuses are kept as their key-value texts (``Recording.shift_records``); its
+``dct_tcu: launch`` statuses (one per launch whose clutch locked up; a recording made before the TCU
+published them has none) are read back to the types of the TCU's ``LaunchRecord`` fields
+(:data:`LAUNCH_RECORD_TYPES`, ``Recording.launch_records``). A launch status without one of those keys or
+with a value that does not read back (not an integer, not a finite number) is skipped with a
+:class:`MalformedStatusWarning` naming the status's time, the key and the value (also kept in
+``Recording.warnings``): the signals are still analysed.
 
 Time base: the plant state's header stamps (simulated time, ``t = stamp - first stamp`` is *not* applied:
 ``t_s`` is the stamp in seconds). The command and the pedals are stamped with the state they answer and are
@@ -27,11 +34,13 @@ Bad input raises :class:`RecordingError` naming what is missing: not an MCAP fil
 than ``ros2``, no ``/dct/plant/state`` channel or one of another type or encoding, a plant state without
 one of the contract's rows. A truncated file (no ``DataEnd`` record, e.g. a recorder killed mid-run) is read
 up to its last complete chunk, with a :class:`TruncatedRecordingWarning` saying so (also kept in
-``Recording.warnings``).
+``Recording.warnings``). A ``/dct/tcu/status`` message that is not a readable DiagnosticArray raises
+:class:`RecordingError`, as a malformed plant state does.
 """
 
 from __future__ import annotations
 
+import math
 import struct
 import warnings
 from dataclasses import dataclass, field
@@ -59,6 +68,10 @@ STATE_COLUMNS = tuple(f'{row}.{slot}'
 COMMAND_COLUMNS = tuple(f'{row}.{rows.SLOT_NAMES[slot]}' for row, slot, _f in rows.TCU_COMMAND_LAYOUT)
 PEDAL_COLUMNS = rows.PEDAL_AXES + rows.PEDAL_BUTTONS
 STATUS_KEYS_HELD = ('gear', 'target_gear', 'shift_phase')
+# The key-values of a 'dct_tcu: launch' status, every field of the TCU's LaunchRecord (README "TCU node"),
+# and the types they read back to. The TCU publishes a launch once its clutch locked, so none is empty.
+LAUNCH_RECORD_TYPES = {'gear': int, 'profile': str, 'start_s': float, 'lockup_s': float, 'energy_j': float,
+                       'start_throttle': float, 'time_to_lock_s': float}
 
 _U16, _U32, _U64 = struct.Struct('<H'), struct.Struct('<I'), struct.Struct('<Q')
 _MESSAGE_HEAD = struct.Struct('<HIQQ')          # channel id, sequence, log time, publish time
@@ -72,6 +85,10 @@ class RecordingError(ValueError):
 
 class TruncatedRecordingWarning(UserWarning):
     """The recording ends before its DataEnd record; it was read up to its last complete chunk."""
+
+
+class MalformedStatusWarning(UserWarning):
+    """A ``dct_tcu: launch`` status of the recording does not read back; it was skipped (the message says why)."""
 
 
 @dataclass
@@ -89,7 +106,8 @@ class Recording:
     pedals: dict
     status: dict
     stamp_ns: np.ndarray = None                         # the state's header stamps, integer ns
-    shift_records: list = field(default_factory=list)   # [(t_s, {key: value})] of 'dct_tcu: shift'
+    shift_records: list = field(default_factory=list)   # [(t_s, {key: text})] of 'dct_tcu: shift'
+    launch_records: list = field(default_factory=list)  # [(t_s, {key: typed value})] of 'dct_tcu: launch'
     metadata: dict = field(default_factory=dict)        # metadata records by name
     message_counts: dict = field(default_factory=dict)  # topic -> messages read
     warnings: list = field(default_factory=list)
@@ -349,6 +367,24 @@ def decode_diagnostic_array(data):
     return sec * 1_000_000_000 + nsec, statuses
 
 
+def launch_record(values):
+    """The key-values of a ``dct_tcu: launch`` status read back to :data:`LAUNCH_RECORD_TYPES` (keys the TCU
+    may add later stay text); ValueError naming the key and the value."""
+    record = dict(values)
+    for key, kind in LAUNCH_RECORD_TYPES.items():
+        if key not in values:
+            raise ValueError(f'no {key!r} key')
+        text = values[key]
+        try:
+            value = kind(text)
+        except ValueError:
+            raise ValueError(f'{key} {text!r} is not {"an integer" if kind is int else "a number"}') from None
+        if kind is float and not math.isfinite(value):
+            raise ValueError(f'{key} {text!r} is not a finite number')
+        record[key] = value
+    return record
+
+
 # --------------------------------------------------------------------------------- framing
 class _Truncated(Exception):
     pass
@@ -559,8 +595,11 @@ def read_recording(path) -> Recording:
         return out
 
     held = {key: ([], []) for key in STATUS_KEYS_HELD}     # key -> (step indices, values) in time order
-    shift_records = []
-    decoded = sorted((decode_diagnostic_array(d) for d in status_messages), key=lambda x: x[0])
+    shift_records, launch_records = [], []
+    try:
+        decoded = sorted((decode_diagnostic_array(d) for d in status_messages), key=lambda x: x[0])
+    except (struct.error, IndexError) as error:
+        raise RecordingError(f'{path}: malformed {topics.TCU_STATUS} message ({error})') from error
     for stamp, statuses in decoded:
         for _level, name, _message, _hw, values in statuses:
             if name == rows.TCU_STATUS_NAME:
@@ -574,13 +613,20 @@ def read_recording(path) -> Recording:
                     held[key][1].append(value)
             elif name == rows.TCU_SHIFT_STATUS:
                 shift_records.append((stamp * 1e-9, values))
+            elif name == rows.TCU_LAUNCH_STATUS:
+                try:
+                    launch_records.append((stamp * 1e-9, launch_record(values)))
+                except ValueError as error:
+                    message = f'{path}: {name!r} status at t = {stamp * 1e-9:.3f} s skipped: {error}'
+                    recording_warnings.append(message)
+                    warnings.warn(message, MalformedStatusWarning, stacklevel=2)
     status = {key: _hold(len(stamps), *held[key]) for key in STATUS_KEYS_HELD}
 
     return Recording(
         path=path, t_s=stamps * 1e-9, stamp_ns=stamps,
         state={name: data[:, j] for j, name in enumerate(STATE_COLUMNS)},
         command=on_state(command, COMMAND_COLUMNS), pedals=on_state(pedals, PEDAL_COLUMNS), status=status,
-        shift_records=shift_records, metadata=metadata,
+        shift_records=shift_records, launch_records=launch_records, metadata=metadata,
         message_counts={topics.PLANT_STATE: state.count, topics.TCU_COMMAND: command.count,
                         topics.PEDALS: pedals.count, topics.TCU_STATUS: len(status_messages)},
         warnings=recording_warnings, truncated=not complete, chunks=chunks)
