@@ -567,7 +567,7 @@ class TcuNode(Node):
         if s.faults:
             new = [f for f in s.faults if f not in before]
             text = (f'active faults {" ".join(s.faults)}, limp-home {s.limp_home}'
-                    + (f'; new: ' + '; '.join(f'{f}: {details.get(f, "")}' for f in new) if new else ''))
+                    + ('; new: ' + '; '.join(f'{f}: {details.get(f, "")}' for f in new) if new else ''))
             self.get_logger().error(text)
             self._set_status(rows.DIAG_TCU_FAULTS, ERROR, text, values, ns)
         else:

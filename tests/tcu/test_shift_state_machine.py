@@ -88,7 +88,7 @@ def test_lift_off_during_an_upshift_carries_on_as_a_power_off_upshift():
     def lift(i, t, sig):
         if i == 8:
             t.torque = -20.0
-    log = run_shift(toy, shift, on_step=lift)
+    run_shift(toy, shift, on_step=lift)
     assert shift.record.result == 'completed' and shift.record.power_changed
 
 
@@ -144,7 +144,7 @@ def test_complete_phase_timeout_reports_a_clutch_that_does_not_hold():
             t.frozen[2] = 1000.0                  # pressure sensor fine, but the engine keeps slipping
             t.locked_to = 0
             t.engine = t.shaft['even'] + 30.0
-    log = run_shift(toy, shift, on_step=slip)
+    run_shift(toy, shift, on_step=slip)
     assert shift.record.timed_out == ['complete'] and shift.fault == 'slip'
     assert shift.record.result == 'completed' and shift.record.ratio_ok is False
 
@@ -157,7 +157,7 @@ def test_abort_timeout_when_the_old_clutch_does_not_relock():
         if shift.phase == 'abort':
             t.locked_to = 0
             t.engine = t.shaft['odd'] + 50.0      # the old clutch cannot catch the engine
-    log = run_shift(toy, shift, on_step=flare)
+    run_shift(toy, shift, on_step=flare)
     assert shift.record.timed_out == ['fill', 'abort']
     assert shift.record.result == 'aborted' and not shift.relocked
 
@@ -168,7 +168,7 @@ def test_speed_phase_timeout_aborts_a_power_on_downshift():
     def hold(i, t, sig):
         if shift.phase == 'inertia':
             t.engine = t.shaft['odd'] + 5.0       # engine never rises to the new gear's speed
-    log = run_shift(toy, shift, on_step=hold)
+    run_shift(toy, shift, on_step=hold)
     assert 'inertia' in shift.record.timed_out and shift.record.result == 'aborted'
 
 

@@ -128,6 +128,6 @@ def test_manual_mode_by_calibration_follows_the_paddles_in_drive():
 
     def pedals(t, s, tcu):
         return Pedals(0.5, 0.0, 'D', paddle_up=4.0 < t < 4.1)
-    trace = drive(tcu, make_plant(), pedals, 8.0)
+    drive(tcu, make_plant(), pedals, 8.0)
     assert [(r.from_gear, r.to_gear, r.trigger) for r in tcu.shift_records] == [(1, 2, 'manual')]
     assert tcu.status().mode == 'manual'

@@ -195,7 +195,6 @@ class ClutchToClutchShift:
         self._entry_on, self._entry_off = self._last.oncoming_pa, self._last.offgoing_pa
         self._entry_reduction = self._last.torque_reduction_nm
         slip_on = sig.engine_speed_radps - sig.oncoming_shaft_speed_radps
-        slip_off = sig.engine_speed_radps - sig.offgoing_shaft_speed_radps
         band = self.cal.sync_slip_radps
         ref_on = self._reference_slip(sig, True)
         ref_off = self._reference_slip(sig, False)

@@ -283,7 +283,6 @@ def detect_events(rec):
     gear = driving_gear(rec)
     speed = rec.velocity('vehicle')
     throttle = np.nan_to_num(rec.pedals['throttle'], nan=0.0)
-    n = len(gear)
     locks = np.nonzero((gear[1:] != 0) & (gear[1:] != gear[:-1]))[0] + 1
     events = []
     floor = 0                                          # no event looks back before the previous one

@@ -490,7 +490,6 @@ def read_recording(path) -> Recording:
             handlers[channel.id] = lambda data: status_messages.append(bytes(data))
 
     def records(data, inside_chunk):
-        nonlocal complete
         at, end = 0, len(data)
         unpack_head, unpack_message = _RECORD_HEAD.unpack_from, _MESSAGE_HEAD.unpack_from
         while at < end:
