@@ -188,3 +188,71 @@ def test_detection_of_a_synthetic_launch_and_downshift():
     assert down['start_s'] == pytest.approx(4.00) and down['end_s'] == pytest.approx(4.50)
     assert down['torque_phase_s'] == pytest.approx(0.20) and down['inertia_phase_s'] == pytest.approx(0.30)
     assert (summary['launch_count'], summary['shift_count']) == (1, 2)
+
+
+HOLD_STEPS = int(round(metrics.LOCKUP_HOLD_S * FS))
+
+
+def test_lasting_lock_leaves_out_the_locks_that_slip_again_within_the_hold():
+    open_, slipping, locked = 0, 1, 2
+    runs = [(slipping, 1), (locked, 1), (slipping, 2),              # a one-step stick
+            (locked, HOLD_STEPS - 1), (slipping, 1),                # a stick one step short of the hold
+            (locked, HOLD_STEPS), (slipping, 1),                    # locked as long as the hold: a lock-up
+            (locked, 2), (open_, 3),                                # short, but released, not slipping again
+            (locked, 2)]                                            # short, but the recording ends locked
+    state = np.concatenate([np.full(steps, value) for value, steps in runs])
+    expected = np.concatenate([np.full(steps, value == locked and number in (5, 7, 9))
+                               for number, (value, steps) in enumerate(runs)])
+    assert metrics.lasting_lock(_t(len(state) / FS), state).tolist() == expected.tolist()
+
+
+def _synthetic_launch_with_a_stick(stick_steps):
+    """At rest in 1st meshed: throttle from 0.50 s, clutch 1 filled from 0.60 s and slipping at 50 rad/s under
+    100 N m; it sticks (locked, no slip) from 1.50 s for ``stick_steps`` steps, slips again and locks at
+    2.00 s to the end. Clutch 2 stays open."""
+    rec = _synthetic_upshift(4.0)
+    t, st = rec.t_s, rec.state
+    stick = (t >= 1.495) & (t < 1.495 + stick_steps / FS)
+    st['clutch1.position'][:] = np.where(t < 0.595, 0, np.where((t < 1.995) & ~stick, 1, 2))
+    st['clutch1_pressure.effort'][:] = np.where(t >= 0.595, 3e5, 0.0)
+    st['clutch1.effort'][:] = np.where(t >= 0.595, 100.0, 0.0)
+    st['clutch1.velocity'][:] = np.where(st['clutch1.position'] == 1, 50.0, 0.0)
+    for column in ('clutch2.position', 'clutch2_pressure.effort', 'clutch2.effort', 'clutch2.velocity'):
+        st[column][:] = 0.0
+    st['vehicle.velocity'][:] = np.where(t < 0.595, 0.0, 3.0)
+    rec.pedals['throttle'][:] = np.where(t < 0.495, 0.0, 0.5)
+    return rec
+
+
+@pytest.mark.parametrize('stick_steps', [1, HOLD_STEPS - 1])
+def test_a_launch_whose_clutch_sticks_and_slips_again_ends_at_the_lasting_lock(stick_steps):
+    _summary, shifts = metrics.analyze(_synthetic_launch_with_a_stick(stick_steps))
+    [launch] = shifts
+    assert (launch['kind'], launch['to_gear']) == ('launch', 1)
+    assert launch['start_s'] == pytest.approx(0.50) and launch['end_s'] == pytest.approx(2.00)
+    assert launch['time_to_lock_s'] == pytest.approx(1.50) and launch['duration_s'] == pytest.approx(1.50)
+    assert launch['inertia_phase_s'] == pytest.approx(1.40)
+    # 100 N m x 50 rad/s over the 1.40 s from the fill to the lock-up, but for the sticking steps
+    slipping_s = 1.40 - stick_steps / FS
+    assert launch['clutch_energy_j']['clutch1'] == pytest.approx(100.0 * 50.0 * slipping_s, rel=0.01)
+
+
+def test_a_launch_whose_clutch_stays_locked_for_the_hold_ends_there():
+    _summary, shifts = metrics.analyze(_synthetic_launch_with_a_stick(HOLD_STEPS))
+    # the slip after it and the lock at 2.00 s are 1st locking again at speed: no event of their own
+    [launch] = shifts
+    assert launch['kind'] == 'launch' and launch['end_s'] == pytest.approx(1.50)
+    assert launch['time_to_lock_s'] == pytest.approx(1.00)
+    assert launch['clutch_energy_j']['clutch1'] == pytest.approx(100.0 * 50.0 * 0.90, rel=0.01)
+
+
+def test_an_upshift_whose_oncoming_clutch_sticks_ends_at_the_lasting_lock():
+    rec = _synthetic_upshift()
+    t = rec.t_s
+    stick = np.abs(t - 1.30) < 0.005                   # clutch 2 locked for one step, then slipping to 1.50 s
+    rec.state['clutch2.position'][stick] = 2
+    rec.state['clutch2.velocity'][stick] = 0.0
+    [upshift] = metrics.analyze(rec)[1]
+    assert (upshift['kind'], upshift['end_s'], upshift['duration_s']) == ('upshift', pytest.approx(1.50),
+                                                                          pytest.approx(0.50))
+    assert upshift['inertia_phase_s'] == pytest.approx(0.35)

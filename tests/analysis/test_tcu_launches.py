@@ -1,7 +1,8 @@
 """The TCU's ``dct_tcu: launch`` records in the analysis, on a real closed-loop WOT launch (paper Figs. 6-7,
 aggressive profile): read back to their types as the TCU published them, their lock-up against the plant's
 clutch state, their energy against the plant's, beside the launches of ``dct-sim analyze``; a malformed
-record is skipped with a warning, a recording made before the TCU published them still analyses."""
+record is skipped with a warning, a recording made before the TCU published them still analyses. On a hill
+start, whose clutch sticks and slips again before it locks for good, the launch and the record still match."""
 
 import json
 
@@ -217,3 +218,31 @@ def test_a_status_message_that_does_not_decode_is_refused(launch_recording, tmp_
     rewrite_recording(launch_recording, cut, lambda topic, data: data[:40] if topic == topics.TCU_STATUS else data)
     with pytest.raises(RecordingError, match=r'cut_status.mcap: malformed /dct/tcu/status message'):
         read_recording(cut)
+
+
+def test_a_hill_start_whose_clutch_sticks_matches_the_tcu_record_at_its_lasting_lock(hill_start_recording, capsys):
+    [(_stamp, values)] = _published_launches(hill_start_recording)
+    states = read_decoded_with_mcap_ros2(hill_start_recording)[topics.PLANT_STATE]
+    clutch = list(states[0].name).index('clutch1')                              # 1st gear: the odd clutch
+    stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in states]
+    locked = [m.position[clutch] == ClutchState.LOCKED for m in states]
+    # the clutch locks for good at the first step from which it stays locked to the end of the recording
+    final = max(k for k in range(len(locked)) if not locked[k]) + 1
+    sticks = [t for t, lock in zip(stamps[:final], locked[:final]) if lock and t > float(values['start_s'])]
+    assert sticks, 'the hill start no longer sticks before its lock-up: this test checks nothing'
+    assert stamps[final] - max(sticks) > LAUNCH_LOCKUP_TOLERANCE_S    # no tolerance could match the stick
+    tcu_lockup_s = float(values['lockup_s'])
+    assert abs(stamps[final] - tcu_lockup_s) <= LAUNCH_LOCKUP_TOLERANCE_S
+
+    rec = read_recording(hill_start_recording)
+    [launch] = [s for s in analyze(rec)[1] if s['kind'] == 'launch']
+    assert launch['end_s'] == pytest.approx(stamps[final], abs=1e-9)
+    assert launch['time_to_lock_s'] == pytest.approx(launch['end_s'] - launch['start_s'])
+    ratio = float(values['energy_j']) / launch['clutch_energy_j']['clutch1']
+    assert 1 / ENERGY_FACTOR <= ratio <= ENERGY_FACTOR
+
+    assert cli.main(['analyze', str(hill_start_recording), '--json']) == 0
+    report = json.loads(capsys.readouterr().out)
+    [matched] = [s for s in report['shifts'] if s['kind'] == 'launch']
+    assert (matched['tcu_lockup_s'], matched['tcu_profile']) == (tcu_lockup_s, values['profile'])
+    assert report['tcu_launch_records']['unmatched'] == []

@@ -2,9 +2,9 @@
 
 Columns (:data:`CSV_COLUMNS`, then every other plant state column as ``<row>_<slot>``): the pedals
 (``throttle``, ``brake``, NaN where a step had no pedals message), ``gear`` (the driving gear: the engaged
-gear of the locked clutch, 0 when none is locked, see :func:`.metrics.driving_gear`), ``target_gear`` (the
-TCU status key ``target_gear`` held from each ``/dct/tcu/status`` message, NaN before the first), the
-vehicle, engine, output shaft and clutch signals of the plant state.
+gear of the locked clutch, 0 when none is locked or it only sticks, see :func:`.metrics.driving_gear`),
+``target_gear`` (the TCU status key ``target_gear`` held from each ``/dct/tcu/status`` message, NaN before
+the first), the vehicle, engine, output shaft and clutch signals of the plant state.
 """
 
 from __future__ import annotations

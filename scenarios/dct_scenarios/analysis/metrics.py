@@ -8,10 +8,21 @@ beside the launches found (:func:`with_tcu_launch_records`), not used for them. 
 Driving gear
     At each step the gear that carries the drive: the engaged gear of the shaft whose clutch is **locked**
     (``clutchN.position == 2``; clutch 1 drives the odd gears, clutch 2 the even gears and reverse), else 0.
+    A clutch that locks and slips again (``clutchN.position`` 1) less than ``LOCKUP_HOLD_S`` after it locked
+    is *sticking*, not locked: the driving gear is 0 at those steps (see :func:`lasting_lock`). A locked run
+    that ends with the clutch opened (released by the TCU) or with the recording counts however short it is.
+    ``LOCKUP_HOLD_S`` (0.05 s, five control steps at 100 Hz): the TCU confirms a lock-up when its slip has
+    stayed within ``lock_slip_radps`` for ``lock_count`` samples (3) and its clamping command reaches the
+    plant a step later, 0.04 s; a lock that outlasts that is the TCU's, a one- or two-step stick of a clutch
+    slipping at low slip speed (a hill start, creeping in 1st) is not. It is far below a launch's length, so
+    it moves a lock-up by no more than the sticking itself.
 
 Events
     An event ends at a *lock-up*: a step where the driving gear becomes non-zero after a step where it was
-    0 or another gear. Looking back to the previous non-zero driving gear ``g0`` (the gear before):
+    0 or another gear -- the first step of a lock that lasts, so a launch or shift whose clutch sticks and
+    slips again ends where it locks for good, and every metric "to lock-up" (``end_s``, ``duration_s``,
+    ``time_to_lock_s``, ``inertia_phase_s``, the window, ``clutch_energy_j``, ``tie_up_s``) includes the
+    sticking. Looking back to the previous non-zero driving gear ``g0`` (the gear before):
 
     * a **launch** (``from_gear`` 0) when the vehicle was (nearly) at rest since then, i.e. the minimum speed
       in the gap is below ``LAUNCH_SPEED_MPS`` (or there is no earlier driving gear and the run started
@@ -93,8 +104,8 @@ TCU launch records
     (about a second or more from rest), so no other launch can be taken for it. A matched launch gets the
     record's fields as ``tcu_<field>`` (:data:`TCU_LAUNCH_FIELDS`; the gear is the event's own), an
     unmatched one None in them; records that match no event are returned on their own, so that neither side
-    is dropped (a launch whose clutch sticks briefly and slips again, as on a hill start, locks in the
-    signals at its first stick and in the TCU's record at its final lock-up: both appear unmatched).
+    is dropped. A launch whose clutch sticks and slips again (``hill_start``: one-step locks at 2.68, 2.70
+    and 2.84 s, locked for good at 3.22 s) ends at its lasting lock, as the TCU's record does (3.20 s).
 
 Summary
     ``sim_time_s`` (last minus first stamp), ``distance_m`` (last minus first distance), ``max_speed_mps``,
@@ -118,6 +129,8 @@ POWER_ON_ENGINE_TORQUE_NM = 30.0
 JERK_CUTOFF_HZ = 5.0
 TIE_UP_TORQUE_NM = 5.0
 LAUNCH_LOCKUP_TOLERANCE_S = 0.1
+LOCKUP_HOLD_S = 0.05
+CLUTCH_SLIPPING, CLUTCH_LOCKED = 1, 2                 # clutchN position in the plant state (0: open)
 
 SHIFT_FIELDS = ('kind', 'from_gear', 'to_gear', 'start_s', 'end_s', 'duration_s', 'torque_phase_s',
                 'inertia_phase_s', 'speed_at_start_mps', 'throttle_at_start', 'peak_jerk_mps3', 'vdv_mps175',
@@ -244,10 +257,26 @@ def clutch_energy(t, torque, slip, begin, end):
 
 
 # ---------------------------------------------------------------------------- detection
+def lasting_lock(t, clutch_state, hold_s=LOCKUP_HOLD_S):
+    """Per step: the clutch is locked (``clutch_state`` the plant's ``clutchN`` position), runs of locked
+    steps that the clutch leaves by slipping again less than ``hold_s`` after they began (sticking) excepted."""
+    state = np.asarray(clutch_state)
+    locked = state == CLUTCH_LOCKED
+    edges = np.diff(locked.astype(np.int8), prepend=0, append=0)
+    begins, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]     # ends: the first step after
+    inside = ends < len(state)
+    begins, ends = begins[inside], ends[inside]
+    sticking = (state[ends] == CLUTCH_SLIPPING) & (t[ends] - t[begins] < hold_s - 1e-9)
+    for begin, end in zip(begins[sticking], ends[sticking]):
+        locked[begin:end] = False
+    return locked
+
+
 def driving_gear(rec) -> np.ndarray:
+    """Per step the engaged gear of the shaft whose clutch is locked for good (:func:`lasting_lock`), else 0."""
     odd, even = rec.position('odd_gear'), rec.position('even_gear')
-    cl1, cl2 = rec.position('clutch1'), rec.position('clutch2')
-    return np.where(cl1 == 2, odd, np.where(cl2 == 2, even, 0)).astype(int)
+    cl1, cl2 = (lasting_lock(rec.t_s, rec.position(clutch)) for clutch in ('clutch1', 'clutch2'))
+    return np.where(cl1, odd, np.where(cl2, even, 0)).astype(int)
 
 
 def _clutch_of(gear):
