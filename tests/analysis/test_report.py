@@ -12,8 +12,10 @@ import pytest
 from analysis.test_plots import UPSHIFT, expected_upshift_hole, power_on_and_off_recording, synthetic_recording
 from dct_scenarios import cli
 from dct_scenarios.analysis import metrics, plots, report
+from dct_scenarios.analysis.reader import read_recording
 
 HOSTILE = '<script>alert("x")</script>'
+TCU_COLUMNS = ('tcu_lockup_s', 'tcu_energy_j', 'tcu_profile')
 
 
 class _Page(HTMLParser):
@@ -88,7 +90,7 @@ def test_report_holds_every_event_row_and_metric_value(tmp_path):
     # the field names of `dct-sim analyze --json`, the clutch energies one column per clutch, with units
     fields = [f for f in metrics.SHIFT_FIELDS if f != 'clutch_energy_j']
     names = [cell.split(' ')[0] for cell in header[1:]]
-    assert set(names) == set(fields) | {'clutch_energy_j.clutch1', 'clutch_energy_j.clutch2'}
+    assert set(names) == set(fields) | {'clutch_energy_j.clutch1', 'clutch_energy_j.clutch2'} | set(TCU_COLUMNS)
     assert header[1 + names.index('start_s')] == 'start_s s'
     assert header[1 + names.index('peak_jerk_mps3')] == 'peak_jerk_mps3 m/s³'
     assert header[1 + names.index('engine_flare_radps')] == 'engine_flare_radps rad/s'
@@ -99,6 +101,9 @@ def test_report_holds_every_event_row_and_metric_value(tmp_path):
         assert row[0] == str(number)
         for name, cell in zip(names, row[1:]):
             field, _dot, clutch = name.partition('.')
+            if field in TCU_COLUMNS:
+                assert cell == '–', (number, name, cell)           # the synthetic run has no TCU records
+                continue
             value = shift[field][clutch] if clutch else shift[field]
             assert _same(cell, value), (number, name, cell, value)
     launch_row = rows[0]
@@ -111,6 +116,41 @@ def test_report_holds_every_event_row_and_metric_value(tmp_path):
         assert _same(cell, summary[field]), field
     assert summary_rows['distance_m'][1] == 'm' and summary_rows['shift_count'] == ['2', '']
 
+
+
+def _tcu_launch_record(lockup_s, energy_j, profile):
+    """A ``Recording.launch_records`` entry of the TCU's 1st-gear launch locking up at lockup_s."""
+    return (lockup_s, {'gear': 1, 'profile': profile, 'start_s': 0.12, 'lockup_s': lockup_s, 'energy_j': energy_j,
+                       'start_throttle': 0.6, 'time_to_lock_s': lockup_s - 0.12})
+
+
+def _tcu_cells(page):
+    """{column: [cell of each event row]} of the report's TCU record columns."""
+    header, *rows = page.tables['shifts']
+    names = [cell.split(' ')[0] for cell in header]
+    return {column: [row[names.index(column)] for row in rows] for column in TCU_COLUMNS}, header, names
+
+
+def test_report_shows_the_matched_tcu_launch_record(tmp_path):
+    rec, summary, shifts, figures = _run(tmp_path)           # the launch locks up at 0.50 s
+    rec.launch_records.append(_tcu_launch_record(0.48, 12345.6, 'gentle'))
+    cells, header, names = _tcu_cells(_parse(report.render_report(rec, summary, shifts, figures)))
+    # the launch row, then the upshift and the downshift, which no TCU launch record belongs to
+    assert cells == {'tcu_lockup_s': ['0.48', '–', '–'], 'tcu_energy_j': ['12345.6', '–', '–'],
+                     'tcu_profile': ['gentle', '–', '–']}
+    assert header[names.index('tcu_lockup_s')] == 'tcu_lockup_s s'
+    assert header[names.index('tcu_energy_j')] == 'tcu_energy_j J'
+    assert header[names.index('tcu_profile')] == 'tcu_profile'
+
+
+def test_report_shows_a_dash_for_a_launch_without_a_tcu_record(tmp_path):
+    rec, summary, shifts, figures = _run(tmp_path)
+    # a record further from the launch's lock-up (0.50 s) than the matching tolerance, and one of another gear
+    rec.launch_records.append(_tcu_launch_record(0.50 + 1.5 * metrics.LAUNCH_LOCKUP_TOLERANCE_S, 9e3, 'gentle'))
+    other_gear = _tcu_launch_record(0.50, 9e3, 'gentle')
+    rec.launch_records.append((other_gear[0], {**other_gear[1], 'gear': 2}))
+    cells, _header, _names = _tcu_cells(_parse(report.render_report(rec, summary, shifts, figures)))
+    assert cells == {column: ['–', '–', '–'] for column in TCU_COLUMNS}
 
 def test_report_shows_a_dash_for_the_torque_hole_ratio_of_a_power_off_shift(tmp_path):
     rec = power_on_and_off_recording()
@@ -178,6 +218,11 @@ def test_analyze_plots_writes_figures_and_report(upshift_recording, tmp_path, ca
     assert len(page.tables['shifts']) == 1 + 2
     assert dict(page.tables['metadata'])['scenario'] == 'paper_upshift_12_optimal'
     assert dict(page.tables['metadata'])['tcu_profile'] == 'optimal'
+    # the launch row carries the TCU's own record of that launch, as the recording holds it; the upshift none
+    [(_t_s, record)] = read_recording(upshift_recording).launch_records
+    cells, _header, _names = _tcu_cells(page)
+    assert cells['tcu_profile'] == ['optimal', '–'] and cells['tcu_lockup_s'][1] == '–'
+    assert _same(cells['tcu_lockup_s'][0], record['lockup_s']) and _same(cells['tcu_energy_j'][0], record['energy_j'])
 
 
 def test_analyze_plots_with_json_and_a_cap(upshift_recording, tmp_path, capsys):

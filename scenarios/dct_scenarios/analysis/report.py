@@ -5,7 +5,9 @@
 inline, there is no script and no link to anything outside the page. It shows the run's metadata (the
 recording's ``dct_run`` record: scenario, TCU, profile, mode, plant parameters), the run summary and one row
 per event with the field names of ``dct-sim analyze --json`` and their units, then the figures, each
-captioned with its title (the PNG text ``Title`` that :mod:`.plots` writes). Every text is HTML-escaped.
+captioned with its title (the PNG text ``Title`` that :mod:`.plots` writes). A launch row also shows the
+TCU's own ``dct_tcu: launch`` record that matches it (:data:`REPORT_TCU_FIELDS`, the match of
+:func:`.metrics.with_tcu_launch_records`), a dash without one and on the shifts. Every text is HTML-escaped.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import base64
 import html
 from pathlib import Path
 
-from .metrics import SHIFT_FIELDS, SUMMARY_FIELDS
+from .metrics import SHIFT_FIELDS, SUMMARY_FIELDS, with_tcu_launch_records
 
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 # Units from the field names' suffixes (longest first); a field without one is dimensionless.
@@ -22,6 +24,9 @@ UNIT_SUFFIXES = (('_mps175', 'm/s^1.75'), ('_mps3', 'm/s³'), ('_mps', 'm/s'), (
                  ('_j', 'J'), ('_s', 's'), ('_m', 'm'))
 METADATA_FIRST = ('scenario', 'tcu', 'tcu_profile', 'tcu_mode', 'scenario_file', 'end_time_s')
 ENERGY_CLUTCHES = ('clutch1', 'clutch2')
+# of the matched TCU record's fields (metrics.TCU_LAUNCH_FIELDS): its lock-up and energy beside the plant's
+# end_s and clutch_energy_j, and the profile it launched with
+REPORT_TCU_FIELDS = ('tcu_lockup_s', 'tcu_energy_j', 'tcu_profile')
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 1.5em auto; max-width: 1100px; color: #222; }
@@ -57,18 +62,20 @@ def format_value(value):
 
 def shift_columns():
     """The event table's columns: :data:`.metrics.SHIFT_FIELDS`, ``clutch_energy_j`` as one column per clutch
-    (``clutch_energy_j.clutch1`` …)."""
+    (``clutch_energy_j.clutch1`` …), then :data:`REPORT_TCU_FIELDS`."""
     columns = []
     for field in SHIFT_FIELDS:
         if field == 'clutch_energy_j':
             columns.extend(f'{field}.{clutch}' for clutch in ENERGY_CLUTCHES)
         else:
             columns.append(field)
-    return columns
+    return columns + list(REPORT_TCU_FIELDS)
 
 
 def _shift_value(shift, column):
     field, _dot, clutch = column.partition('.')
+    if field in REPORT_TCU_FIELDS:
+        return shift.get(field)                 # only launches carry the TCU record's fields
     return shift[field][clutch] if clutch else shift[field]
 
 
@@ -105,8 +112,9 @@ def _metadata_rows(rec):
 
 
 def render_report(rec, summary, shifts, figures=()):
-    """The report page as a string: ``summary`` and ``shifts`` as :func:`.metrics.analyze` returns them,
-    ``figures`` the PNG files to embed in that order."""
+    """The report page as a string: ``summary`` and ``shifts`` as :func:`.metrics.analyze` returns them (the
+    launches are matched with ``rec.launch_records`` here), ``figures`` the PNG files to embed in that order."""
+    shifts, _unmatched = with_tcu_launch_records(shifts, rec.launch_records)
     run = rec.metadata.get('dct_run', {})
     name = run.get('scenario') or Path(str(rec.path)).name
     title = f'DCT run report: {name}'
