@@ -337,8 +337,6 @@ def detect_events(rec):
             released = np.nonzero(offgoing[start:lock + 1] <= 0.0)[0]
             release = start + released[0] if len(released) else lock
             kind = 'upshift' if to > frm else 'downshift'
-            if frm == -1 or to == -1:
-                kind = 'upshift' if to > frm else 'downshift'
             events.append(dict(kind=kind, from_gear=frm, to_gear=to, start=start, release=release,
                                onset=onset, lock=lock))
         floor = lock
