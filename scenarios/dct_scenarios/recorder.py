@@ -26,7 +26,9 @@ all the MCAP work on the other core under its own GIL: in this process that work
 tenth of each lockstep step. No thread: a sender thread taking the queue every few milliseconds cost the
 lockstep about 30 us a step in GIL hand-overs (paper_wot with the recorder, side by side). The pipe is made
 large (up to 1 MiB); should the writer ever fall that far behind, the write waits for it, so memory stays
-bounded and nothing is dropped. :meth:`send_pending` hands over a partial batch (the recorder node calls it
+bounded and nothing is dropped -- unless it takes nothing for ``WRITER_TIMEOUT_S``: a stuck writer is
+killed (the file keeps the chunks it wrote), the rest of the run is not recorded, and :meth:`close` raises
+:class:`RecorderError` saying so, rather than the lockstep hanging. :meth:`send_pending` hands over a partial batch (the recorder node calls it
 from a timer, so that little waits when messages stop coming).
 
 Crash safety. The writer process writes the file in place, unbuffered: every finished chunk is in the
@@ -43,6 +45,7 @@ from __future__ import annotations
 import fcntl
 import os
 import pickle
+import select
 import struct
 import subprocess
 import sys
@@ -59,6 +62,7 @@ SEND_MESSAGES = 256               # messages per hand-over to the writer process
 SEND_PERIOD_S = 0.02              # ... or at the latest after this much wall time
 SEND_PERIOD_NS = round(SEND_PERIOD_S * 1e9)
 PIPE_SIZE = 1 << 20
+WRITER_TIMEOUT_S = 10.0           # a writer process that takes nothing for this long is stuck: stopped
 _CONTROL = 0                     # channel id 0 in the queue: a command for the writer process
 _LENGTH = struct.Struct('<I')
 
@@ -127,6 +131,7 @@ class McapRecorder:
             fcntl.fcntl(self._fd, fcntl.F_SETPIPE_SZ, PIPE_SIZE)
         except OSError:                           # a lower pipe-max-size: the default pipe only waits sooner
             pass
+        os.set_blocking(self._fd, False)          # a full pipe waits in select, with a timeout
         self._batch = []
         self._sent_ns = time.monotonic_ns()
         self._lock = threading.Lock()             # writes may come from several threads
@@ -188,7 +193,7 @@ class McapRecorder:
         self._process.stdin.close()
         self._process.wait()
         if answer[0] != 'closed':
-            raise RecorderError(f'{self.path}: recording failed ({answer[1]})')
+            raise RecorderError(f'{self.path}: recording failed ({self.error or answer[1]})')
         self.counts = answer[1]
 
     @property
@@ -211,15 +216,27 @@ class McapRecorder:
             return
         payload = pickle.dumps(batch, protocol=pickle.HIGHEST_PROTOCOL)
         try:
-            _write_all(self._fd, _LENGTH.pack(len(payload)) + payload)
+            _write_all(self._fd, _LENGTH.pack(len(payload)) + payload, WRITER_TIMEOUT_S)
         except OSError as error:
             self.error = error
+            if isinstance(error, TimeoutError):   # the file keeps every chunk written before
+                self._process.kill()
 
 
-def _write_all(fd, data) -> None:
+def _write_all(fd, data, timeout_s: float) -> None:
+    """All of ``data`` to the non-blocking ``fd``, waiting while the pipe is full; TimeoutError when the
+    reader takes nothing for ``timeout_s``."""
     view = memoryview(data)
     while view:
-        view = view[os.write(fd, view):]
+        try:
+            view = view[os.write(fd, view):]
+            continue
+        except BlockingIOError:
+            pass
+        _readable, writable, _x = select.select([], [fd], [], timeout_s)
+        if not writable:
+            raise TimeoutError(f'the writer process took nothing for {timeout_s:g} s and was stopped; the file '
+                               'holds the chunks it wrote before')
 
 
 def default_output(scenario_name: str, directory='runs') -> Path:

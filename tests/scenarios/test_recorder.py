@@ -149,6 +149,34 @@ def test_a_recording_process_killed_by_sigkill_leaves_a_finished_file(tmp_path):
     assert stamps == list(range(1, len(stamps) + 1))        # nothing missing up to the end
 
 
+def test_a_stuck_writer_process_stops_the_recording_with_an_error_not_the_run(tmp_path, monkeypatch):
+    """A writer that takes nothing (here: SIGSTOPped) fills the pipe; after WRITER_TIMEOUT_S the recorder
+    gives up on it instead of blocking the lockstep for ever, and close() says why."""
+    from dct_scenarios import recorder as recorder_module
+
+    monkeypatch.setattr(recorder_module, 'WRITER_TIMEOUT_S', 0.5)
+    recorder = McapRecorder(tmp_path / 'stuck.mcap')
+    writer = recorder._process
+    channel = recorder.add_channel('/clock', 'rosgraph_msgs/msg/Clock')
+    recorder.send_pending()
+    time.sleep(0.2)                                     # the writer has registered the channel
+    os.kill(writer.pid, signal.SIGSTOP)
+    try:
+        started = time.monotonic()
+        for k in range(3 * 256):                         # 256 of 20 kB are 5 MB: more than the pipe holds
+            recorder.write(channel, _clock_cdr(S) + bytes(20_000) + k.to_bytes(4, 'little'), k + 1)
+        waited = time.monotonic() - started
+        assert isinstance(recorder.error, TimeoutError) and 0.5 <= waited < 5.0
+        with pytest.raises(RecorderError, match=r'stuck\.mcap: recording failed \(the writer process took '
+                                                r'nothing for 0\.5 s and was stopped'):
+            recorder.close()
+        assert writer.poll() is not None                # killed, not left behind
+    finally:
+        if writer.poll() is None:
+            writer.kill()
+            writer.wait()
+
+
 def test_messages_that_stop_coming_reach_the_file_before_the_process_dies(tmp_path):
     """Fewer messages than a batch, then quiet: the node's timer hands them over, so a SIGKILL after the
     quiet loses none of them (without the timer they would wait in the batch for the next message)."""
