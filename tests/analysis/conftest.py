@@ -5,37 +5,29 @@ sticks and slips again before it locks for good)."""
 import pytest
 
 
-@pytest.fixture(scope='session')
-def upshift_recording(tmp_path_factory):
+def _recorded(tmp_path_factory, scenario):
     from dct_scenarios.runner import run_scenario
 
-    path = tmp_path_factory.mktemp('analysis') / 'paper_upshift_12_optimal.mcap'
-    run_scenario('paper_upshift_12_optimal', path)
+    path = tmp_path_factory.mktemp('analysis') / f'{scenario}.mcap'
+    run_scenario(scenario, path)
     return path
+
+
+@pytest.fixture(scope='session')
+def upshift_recording(tmp_path_factory):
+    return _recorded(tmp_path_factory, 'paper_upshift_12_optimal')
 
 
 @pytest.fixture(scope='session')
 def downshift_recording(tmp_path_factory):
-    from dct_scenarios.runner import run_scenario
-
-    path = tmp_path_factory.mktemp('analysis') / 'paper_downshift_32_brake.mcap'
-    run_scenario('paper_downshift_32_brake', path)
-    return path
+    return _recorded(tmp_path_factory, 'paper_downshift_32_brake')
 
 
 @pytest.fixture(scope='session')
 def launch_recording(tmp_path_factory):
-    from dct_scenarios.runner import run_scenario
-
-    path = tmp_path_factory.mktemp('analysis') / 'paper_launch_aggressive.mcap'
-    run_scenario('paper_launch_aggressive', path)
-    return path
+    return _recorded(tmp_path_factory, 'paper_launch_aggressive')
 
 
 @pytest.fixture(scope='session')
 def hill_start_recording(tmp_path_factory):
-    from dct_scenarios.runner import run_scenario
-
-    path = tmp_path_factory.mktemp('analysis') / 'hill_start.mcap'
-    run_scenario('hill_start', path)
-    return path
+    return _recorded(tmp_path_factory, 'hill_start')
