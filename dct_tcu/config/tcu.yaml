@@ -125,6 +125,6 @@ defaults:
   upshift_profile: optimal          # shift_profiles.yaml upshift: optimal, high, low
   downshift_power_on_profile: optimal
   downshift_power_off_profile: optimal
-  launch_profile: optimal           # launch_profiles.yaml: aggressive, optimal, gentle
+  launch_profile: optimal           # launch_profiles.yaml: aggressive, optimal, optimized, gentle
   shift_profiles_file: shift_profiles.yaml
   launch_profiles_file: launch_profiles.yaml

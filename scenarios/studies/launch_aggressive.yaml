@@ -5,6 +5,10 @@
 # cooler (clutch energy) than the hand-tuned 'aggressive' one and locks up no later.
 # The hand-tuned profile's targets (300 rad/s at full throttle) lie above any engine speed of this launch
 # (the engine peaks near 131 rad/s), so its feedback never acts: scaling the target table down brings it in.
+# Each objective is also a constraint at the baseline's value: the feasible trials are then exactly those
+# that dominate the hand-tuned profile, and the constrained sampler spends its trials there instead of on
+# the far ends of the trade-off (with the lock-up time alone as a constraint, 200 trials found none:
+# docs/campaigns.md).
 description: aggressive WOT launch profile against the hand-tuned one
 scenarios: [paper_launch_aggressive]
 sampler: tpe
@@ -28,4 +32,7 @@ objectives:
   - launch.vdv_mps175.max
   - launch.clutch_energy_j.max
 constraints:
+  - {metric: launch.peak_jerk_mps3.max, max: baseline}
+  - {metric: launch.vdv_mps175.max, max: baseline}
+  - {metric: launch.clutch_energy_j.max, max: baseline}
   - {metric: launch.time_to_lock_s.max, max: baseline}

@@ -21,7 +21,7 @@ def test_packaged_calibration_loads_with_every_named_profile():
     cal = load_calibration()
     assert set(cal.schedules) == {'comfort', 'sport'}
     assert set(cal.shift_profiles.upshift) == {'optimal', 'high', 'low', 'optimized'}
-    assert set(cal.launch_profiles.launch) == {'aggressive', 'optimal', 'gentle'}
+    assert set(cal.launch_profiles.launch) == {'aggressive', 'optimal', 'gentle', 'optimized'}
     assert cal.main.defaults.mode == 'comfort'
 
 
