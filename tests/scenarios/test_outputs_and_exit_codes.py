@@ -245,12 +245,12 @@ def test_a_read_only_folder_and_a_denied_write_are_bad_input_saying_so(recording
     finally:
         subprocess.run(['umount', '-l', str(read_only)], check=False)
 
-    import numpy as np
+    from pyarrow import csv as pa_csv
 
-    def denied(fname, *args, **kwargs):
-        raise PermissionError(13, 'Permission denied', str(fname))
+    def denied(_table, stream, *args, **kwargs):
+        raise PermissionError(13, 'Permission denied', stream.name)
 
-    monkeypatch.setattr(np, 'savetxt', denied)
+    monkeypatch.setattr(pa_csv, 'write_csv', denied)
     assert cli.main(['export', str(recording), '--csv', str(tmp_path / 'y.csv')]) == 2
     assert 'y.csv.partial: Permission denied' in one_line_error(capsys, 'export')
 
@@ -315,11 +315,15 @@ def test_an_interrupted_run_keeps_the_older_recording_and_finishes_its_own_as_pa
     (RuntimeError('the CSV writer broke'), None, 'the CSV writer broke')])
 def test_an_export_that_fails_part_way_leaves_the_older_csv_and_no_half_file(recording, tmp_path, capsys,
                                                                             monkeypatch, error, code, words):
-    import numpy as np
+    from pyarrow import csv as pa_csv
+
+    def half_written_then_error(_table, stream, *args, **kwargs):
+        stream.write(b'half of the new file')
+        raise error
 
     out = tmp_path / 'kept.csv'
     out.write_text('old')
-    monkeypatch.setattr(np, 'savetxt', _half_written_then(error))
+    monkeypatch.setattr(pa_csv, 'write_csv', half_written_then_error)
     if code is None:                                                       # a bug: its traceback, nothing lost
         with pytest.raises(RuntimeError, match=words):
             cli.main(['export', str(recording), '--csv', str(out), '--force'])

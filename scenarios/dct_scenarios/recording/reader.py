@@ -237,8 +237,7 @@ class _JointStateLayout:
             self.offsets.append(starts[s] + 8 * i)
             self.slots[s][2].append((j, i))
         self.length = len(data)
-        self.key = bytes(data[12:self.check_end])
-        self.mask = _significant(padding, self.check_end)
+        self.layout_bytes = _LayoutBytes(data, _significant(padding, self.check_end), order)
         self.dtype = np.dtype(order + 'f8')
         self.order = order
 
@@ -273,8 +272,7 @@ class _JoyLayout:
             raise RecordingError(f'{topic}: Joy has {n_axes} axes and {n_buttons} buttons, the contract has '
                                  f'{len(rows.PEDAL_AXES)} and {len(rows.PEDAL_BUTTONS)}')
         self.length = len(data)
-        self.key = bytes(data[12:self.check_end])
-        self.mask = _significant(padding, self.check_end)
+        self.layout_bytes = _LayoutBytes(data, _significant(padding, self.check_end), order)
         self.f4, self.i4 = np.dtype(order + 'f4'), np.dtype(order + 'i4')
         self.order = order
 
@@ -296,11 +294,37 @@ def _significant(padding, end):
     return mask
 
 
+class _LayoutBytes:
+    """The bytes 12..end of a message that fix its layout, with their mask (:func:`_significant`), split into
+    8-byte words and a tail: a block of messages is checked a word at a time (masked, then compared),
+    not a byte at a time."""
+
+    def __init__(self, data, mask, order):
+        end = 12 + len(mask)
+        self.order_byte = 1 if order == '<' else 0
+        self.words_end = 12 + len(mask) // 8 * 8
+        byte_mask = np.where(mask, 0xFF, 0).astype(np.uint8)
+        key = np.frombuffer(bytes(data[12:end]), dtype=np.uint8) & byte_mask
+        n = self.words_end - 12
+        self.word_mask, self.word_key = byte_mask[:n].view(np.uint64), key[:n].view(np.uint64)
+        self.tail_mask, self.tail_key = byte_mask[n:], key[n:]
+        self.end = end
+
+    def matches(self, block):
+        """Per row of ``block`` ((n, length) uint8, rows contiguous): the row has these layout bytes."""
+        ok = block[:, 1] == self.order_byte
+        if len(self.word_key):
+            words = block[:, 12:self.words_end].view(np.uint64)
+            ok &= ((words & self.word_mask) == self.word_key).all(axis=1)
+        if len(self.tail_key):
+            ok &= ((block[:, self.words_end:self.end] & self.tail_mask) == self.tail_key).all(axis=1)
+        return ok
+
+
 def _same_layout(layout, data):
-    if len(data) != layout.length or data[1] != (1 if layout.order == '<' else 0):
+    if len(data) != layout.length:
         return False
-    got = np.frombuffer(data, dtype=np.uint8, count=layout.check_end - 12, offset=12)
-    return bool((got[layout.mask] == np.frombuffer(layout.key, dtype=np.uint8)[layout.mask]).all())
+    return bool(layout.layout_bytes.matches(np.frombuffer(data, dtype=np.uint8).reshape(1, len(data)))[0])
 
 
 def _stamps(arr, order):
@@ -346,10 +370,7 @@ class _Batcher:
     def _append_block(self, block):
         """Append the block when every message has the current layout (True), else nothing (False)."""
         layout = self.layout
-        key = np.frombuffer(layout.key, dtype=np.uint8)
-        ok = (block[:, 12:layout.check_end] == key)[:, layout.mask].all(axis=1)
-        ok &= block[:, 1] == (1 if layout.order == '<' else 0)          # same byte order
-        if not ok.all():
+        if not layout.layout_bytes.matches(block).all():
             return False
         self.count += len(block)
         self.columns.append(_stamps(block, layout.order), layout.decode(block))
