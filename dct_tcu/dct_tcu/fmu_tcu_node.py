@@ -39,7 +39,7 @@ import sys
 from rclpy.node import Node
 from rclpy.task import Future
 
-from dct_msgs_py import cdr
+from dct_msgs_py import admission, cdr
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import fmi_names as N
 from dct_msgs_py import qos, rows, topics
@@ -49,7 +49,7 @@ from dct_msgs_py.node_support import configure_or_destroy, descriptor, run_main
 from .fmu_mapping import FmuMappingError, load_mapping
 from .fmu_tcu import FmuLoadError, FmuStepError, FmuTcu
 from .lockstep_pairing import LockstepPairing
-from .tcu_node import value_text
+from .seat_diagnostics import SeatDiagnostics, pairing_values, value_text
 
 NODE_NAME = 'dct_tcu'
 OK, WARN, ERROR = 0, 1, 2
@@ -115,9 +115,6 @@ class FmuTcuNode(Node):
         self.states_rejected = 0
         self._status_key = None
         self._heartbeat_bucket = None
-        self._error_text = {rows.DIAG_TCU_STATE: None, rows.DIAG_TCU_PEDALS: None}
-        self._statuses = {name: conv.diagnostic_status(name, OK, 'ok', hardware_id=rows.TCU_HARDWARE_ID)
-                          for name in (*rows.DIAG_TCU_STATUSES, rows.DIAG_TCU_FMU)}
 
         from diagnostic_msgs.msg import DiagnosticArray
         from sensor_msgs.msg import JointState, Joy
@@ -125,7 +122,7 @@ class FmuTcuNode(Node):
         self._DiagnosticArray = DiagnosticArray
         self.command_pub = self.create_publisher(JointState, topics.TCU_COMMAND, qos.TCU_COMMAND_QOS)
         self.status_pub = self.create_publisher(DiagnosticArray, topics.TCU_STATUS, qos.STATUS_QOS)
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.DIAGNOSTICS_QOS)
+        self.diagnostics = SeatDiagnostics(self, (*rows.DIAG_TCU_STATUSES, rows.DIAG_TCU_FMU))
         pairing = self.pairing
         self.create_subscription(JointState, topics.PLANT_STATE, pairing.on_state, qos.PLANT_STATE_QOS, raw=True)
         self.create_subscription(Joy, topics.PEDALS, pairing.on_pedals, qos.PEDALS_QOS, raw=True)
@@ -159,10 +156,10 @@ class FmuTcuNode(Node):
         """Pedals read for a step: ERROR ``dct_tcu: pedals`` once per distinct text, OK again at the first
         valid pedals after."""
         if error is not None:
-            self._report(rows.DIAG_TCU_PEDALS, ns, f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: '
+            self.diagnostics.report(rows.DIAG_TCU_PEDALS, ns, f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: '
                          f'{error}; using the last valid pedals')
         else:
-            self._clear(rows.DIAG_TCU_PEDALS, ns, 'pedals valid again')
+            self.diagnostics.clear(rows.DIAG_TCU_PEDALS, ns, 'pedals valid again')
 
     def _lockstep_gap_ended(self, ns, since_ns):
         """A gap ended at ``ns``: said here; the FMU is then asked for a step that does not follow its last,
@@ -182,12 +179,13 @@ class FmuTcuNode(Node):
         except (KeyError, ValueError) as error:
             state_ok = False
             self.states_rejected += 1
+            self.pairing.admission['state'].counts[admission.INVALID] += 1
             values = self._good_state
-            self._report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: {error}: both clutches '
+            self.diagnostics.report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: {error}: both clutches '
                          'open (the FMU steps on the last good values)')
         else:
             self._good_state = values
-            self._clear(rows.DIAG_TCU_STATE, ns, 'plant state valid again')
+            self.diagnostics.clear(rows.DIAG_TCU_STATE, ns, 'plant state valid again')
         last_ns = self.pairing.last_ns
         if self.failure is None and last_ns is not None and ns - last_ns != self.period_ns:
             self._fail(ns, f'the plant state stamped {time_s:.9f} s follows the last one by '
@@ -216,7 +214,7 @@ class FmuTcuNode(Node):
         self.pairing.stop()                      # a failed control unit goes silent
         text = f'TCU FMU failed at t = {conv.ns_to_seconds(ns):.3f} s: {self.failure}; both clutches open from now on'
         self.get_logger().error(text)
-        self._set_status(rows.DIAG_TCU_FMU, ERROR, text, {'failure': self.failure}, ns)
+        self.diagnostics.set_status(rows.DIAG_TCU_FMU, ERROR, text, {'failure': self.failure}, ns)
         self.exit_code = 1
         if not self.finished.done():
             self.finished.set_result(self.failure)
@@ -266,43 +264,17 @@ class FmuTcuNode(Node):
             self.status_pub.publish(array)
         if heartbeat:
             self._heartbeat_bucket = bucket
-            self._publish_diagnostics([self._summary(), *self._statuses.values()], ns)
+            self._heartbeat(ns)
 
-    def _summary(self):
-        core, pairing = self.core, self.pairing
-        worst = max(conv.status_level(s) for s in self._statuses.values())
-        values = {'fmu': str(core.path), 'fmi_version': core.fmi_version, 'model': core.model_identifier,
-                  'fmu_time_s': '' if core.time_s is None else repr(core.time_s), 'fmu_steps': core.steps,
-                  'answered': pairing.answered, 'resent_answered': pairing.resent_answered,
-                  'states_rejected': self.states_rejected, 'pedals_rejected': pairing.pedals_rejected,
-                  **dict(pairing.admission['state'].key_values()), **dict(pairing.admission['pedals'].key_values()),
-                  'answered_without_pedals': pairing.answered_without_pedals, 'lockstep_gaps': pairing.lockstep_gaps,
-                  'failure': self.failure or 'none'}
-        return conv.diagnostic_status(rows.DIAG_TCU, worst, 'ok' if worst == OK else 'see the dct_tcu: statuses',
-                                      [(k, value_text(v)) for k, v in values.items()], hardware_id=rows.TCU_HARDWARE_ID)
+    def summary_values(self) -> dict:
+        """The key-values of the heartbeat's ``dct_tcu`` summary status."""
+        core = self.core
+        return {'fmu': str(core.path), 'fmi_version': core.fmi_version, 'model': core.model_identifier,
+                'fmu_time_s': '' if core.time_s is None else repr(core.time_s), 'fmu_steps': core.steps,
+                **pairing_values(self.pairing, self.states_rejected), 'failure': self.failure or 'none'}
 
-    def _report(self, name, ns, text):
-        if text != self._error_text[name]:
-            self._error_text[name] = text
-            self.get_logger().error(text)
-            self._set_status(name, ERROR, text, {}, ns)
-
-    def _clear(self, name, ns, text):
-        if self._error_text[name] is not None:
-            self._error_text[name] = None
-            self._set_status(name, OK, text, {}, ns)
-
-    def _set_status(self, name, level, message, values, ns):
-        status = conv.diagnostic_status(name, level, message, [(k, value_text(v)) for k, v in values.items()],
-                                        hardware_id=rows.TCU_HARDWARE_ID)
-        self._statuses[name] = status
-        self._publish_diagnostics([status], ns)
-
-    def _publish_diagnostics(self, statuses, ns):
-        array = self._DiagnosticArray()
-        conv.set_stamp(array.header.stamp, ns)
-        array.status = statuses
-        self.diagnostics_pub.publish(array)
+    def _heartbeat(self, ns):
+        self.diagnostics.heartbeat(self.summary_values(), ns)
 
 
 def main(args=None):

@@ -46,7 +46,6 @@ on events, all of them plus the summary ``dct_tcu`` in the heartbeat. The names 
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time
@@ -63,6 +62,7 @@ from dct_msgs_py.node_support import configure_or_destroy, descriptor, run_main
 from .lockstep_pairing import LockstepPairing
 from .logic import CalibrationError, Fault, Tcu, TcuOutput, load_calibration
 from .logic.calibration import MODES
+from .seat_diagnostics import SeatDiagnostics, pairing_values, value_text
 from .logic.profile_selection import (PROFILE_FAMILIES, TcuConfigurationError, check_mode, profile_tables,
                                       resolve_profiles)
 from .state_inputs import StateDecoder, to_inputs
@@ -71,22 +71,6 @@ NODE_NAME = 'dct_tcu'
 OK, WARN, ERROR = 0, 1, 2
 
 SUPERVISION_PERIOD_S = 0.25   # wall clock
-
-
-def value_text(value) -> str:
-    """Key-value text: str as is; bool 'true'/'false'; int; float as repr (reads back exactly);
-    None ''; list, tuple and dict as JSON."""
-    if isinstance(value, str):
-        return value
-    if isinstance(value, bool):
-        return 'true' if value else 'false'
-    if value is None:
-        return ''
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, (dict, list, tuple)):
-        return json.dumps(value)
-    return str(value)
 
 
 # The TcuStatus fields whose change publishes a status at once: all but the temperature estimates,
@@ -176,11 +160,6 @@ class TcuNode(Node):
         self.shift_records_published = 0
         self.launch_records_published = 0
 
-        # Diagnostics.
-        self._statuses = {name: conv.diagnostic_status(name, OK, 'ok', hardware_id=rows.TCU_HARDWARE_ID)
-                          for name in rows.DIAG_TCU_STATUSES}
-        self._error_text = {rows.DIAG_TCU_STATE: None, rows.DIAG_TCU_PEDALS: None}
-        self._suppressed = {rows.DIAG_TCU_STATE: 0, rows.DIAG_TCU_PEDALS: 0}
         self.input_fault = 'none'           # node-level fault of the last step (status key input_fault)
         self._status_key = None
         self._fault_key = ((), 'none')
@@ -196,7 +175,7 @@ class TcuNode(Node):
         self._DiagnosticArray = DiagnosticArray
         self.command_pub = self.create_publisher(JointState, topics.TCU_COMMAND, qos.TCU_COMMAND_QOS)
         self.status_pub = self.create_publisher(DiagnosticArray, topics.TCU_STATUS, qos.STATUS_QOS)
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.DIAGNOSTICS_QOS)
+        self.diagnostics = SeatDiagnostics(self, rows.DIAG_TCU_STATUSES)
         pairing = self.pairing
         self.state_sub = self.create_subscription(JointState, topics.PLANT_STATE, pairing.on_state,
                                                   qos.PLANT_STATE_QOS, raw=True)
@@ -278,11 +257,11 @@ class TcuNode(Node):
         """Pedals read for a step: ERROR ``dct_tcu: pedals`` once per distinct error, OK again at the first
         valid pedals after."""
         if error is not None:
-            self._report(rows.DIAG_TCU_PEDALS, ns,
+            self.diagnostics.report(rows.DIAG_TCU_PEDALS, ns,
                          f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: {error}; '
                          'using the last valid pedals', {'rejected': self.pairing.pedals_rejected}, key=str(error))
-        elif self._error_text[rows.DIAG_TCU_PEDALS] is not None:
-            self._clear(rows.DIAG_TCU_PEDALS, ns, 'pedals valid again', {'rejected': self.pairing.pedals_rejected})
+        elif self.diagnostics.in_error(rows.DIAG_TCU_PEDALS):
+            self.diagnostics.clear(rows.DIAG_TCU_PEDALS, ns, 'pedals valid again', {'rejected': self.pairing.pedals_rejected})
 
     def _lockstep_gap_ended(self, ns, since_ns):
         """The lockstep taken up again at ``ns`` after a gap: WARN ``dct_tcu: lockstep`` at that step (OK again at
@@ -292,7 +271,7 @@ class TcuNode(Node):
                 f'(no state or pedals since {conv.ns_to_seconds(since_ns):.9f} s; state and pedals '
                 f'stamped alike came)')
         self.get_logger().warning(text)
-        self._set_status(rows.DIAG_TCU_LOCKSTEP, WARN, text, {'gaps': self.pairing.lockstep_gaps, 'gap_s': gap_s},
+        self.diagnostics.set_status(rows.DIAG_TCU_LOCKSTEP, WARN, text, {'gaps': self.pairing.lockstep_gaps, 'gap_s': gap_s},
                          ns)
         self._gap_warned_ns = ns
 
@@ -308,7 +287,7 @@ class TcuNode(Node):
             self.states_rejected += 1
             self.pairing.admission['state'].counts[admission.INVALID] += 1
             fault = f'state_{decoded.kind}'
-            self._report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: ' + '; '.join(
+            self.diagnostics.report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: ' + '; '.join(
                 p.removeprefix('plant state: ') for p in decoded.problems) + ': both clutches open',
                 {'rejected': self.states_rejected, 'kind': decoded.kind}, key='; '.join(decoded.problems))
         try:
@@ -316,7 +295,7 @@ class TcuNode(Node):
         except Exception as error:           # noqa: BLE001 -- the node must keep answering
             self.core_errors += 1
             fault = 'core_error'
-            self._report(rows.DIAG_TCU_STATE, ns,
+            self.diagnostics.report(rows.DIAG_TCU_STATE, ns,
                          f'TCU core raised {type(error).__name__}: {error} at t = {time_s:.3f} s: both clutches open',
                          {'core_errors': self.core_errors}, key=f'core raised {type(error).__name__}: {error}')
             out = self._safe_command()
@@ -327,7 +306,7 @@ class TcuNode(Node):
                 values = (out.clutch1_pressure_pa, out.clutch2_pressure_pa, out.torque_reduction_nm)
                 self.core_errors += 1
                 fault = 'core_error'
-                self._report(rows.DIAG_TCU_STATE, ns,
+                self.diagnostics.report(rows.DIAG_TCU_STATE, ns,
                              f'TCU core commanded non-finite values {values} at t = {time_s:.3f} s: both clutches open',
                              {'core_errors': self.core_errors}, key='core commanded non-finite values')
                 out = self._safe_command()
@@ -335,8 +314,8 @@ class TcuNode(Node):
                 out = TcuOutput(0.0, 0.0, out.odd_gear_target, out.even_gear_target, 0.0)
             elif self.tcu.monitor.implausible:
                 fault = self._implausible_state(ns, time_s, self.tcu.monitor.implausible)
-        if fault == 'none' and self._error_text[rows.DIAG_TCU_STATE] is not None:
-            self._clear(rows.DIAG_TCU_STATE, ns, 'plant state valid again', {'rejected': self.states_rejected})
+        if fault == 'none' and self.diagnostics.in_error(rows.DIAG_TCU_STATE):
+            self.diagnostics.clear(rows.DIAG_TCU_STATE, ns, 'plant state valid again', {'rejected': self.states_rejected})
         self.input_fault = fault
         self.last_command = out
         self._publish_command(ns, out)
@@ -348,7 +327,7 @@ class TcuNode(Node):
         self.states_rejected += 1
         self.pairing.admission['state'].counts[admission.IMPLAUSIBLE] += 1
         fields = ' '.join(p.split(':', 1)[0] for p in problems)
-        self._report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: implausible: '
+        self.diagnostics.report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: implausible: '
                      + '; '.join(problems) + ': both clutches open',
                      {'rejected': self.states_rejected, 'kind': 'implausible', 'fields': fields},
                      key=f'implausible {fields}')
@@ -486,67 +465,27 @@ class TcuNode(Node):
             text = (f'active faults {" ".join(s.faults)}, limp-home {s.limp_home}'
                     + ('; new: ' + '; '.join(f'{f}: {details.get(f, "")}' for f in new) if new else ''))
             self.get_logger().error(text)
-            self._set_status(rows.DIAG_TCU_FAULTS, ERROR, text, values, ns)
+            self.diagnostics.set_status(rows.DIAG_TCU_FAULTS, ERROR, text, values, ns)
         else:
             self.get_logger().info(f'faults cleared ({" ".join(sorted(before))})')
-            self._set_status(rows.DIAG_TCU_FAULTS, OK, 'no active faults', values, ns)
+            self.diagnostics.set_status(rows.DIAG_TCU_FAULTS, OK, 'no active faults', values, ns)
 
     # --------------------------------------------------------------------------- diagnostics
-    def _report(self, name, ns, text, values=(), key=None):
-        """An input problem: logged and ERROR once per distinct ``key`` (default: the text); repeats are
-        counted and summed up by the heartbeat."""
-        key = text if key is None else key
-        if key != self._error_text[name]:
-            self._error_text[name] = key
-            self.get_logger().error(text)
-            self._set_status(name, ERROR, text, values, ns)
-        else:
-            self._suppressed[name] += 1
-
-    def _clear(self, name, ns, text, values=()):
-        if self._error_text[name] is not None:
-            self._error_text[name] = None
-            self.get_logger().info(text)
-            self._set_status(name, OK, text, values, ns)
-
-    def _set_status(self, name, level, message, values, ns):
-        status = conv.diagnostic_status(name, level, message, [(k, value_text(v)) for k, v in dict(values).items()],
-                                        hardware_id=rows.TCU_HARDWARE_ID)
-        self._statuses[name] = status
-        self._publish_diagnostics([status], ns)
-
-    def _publish_diagnostics(self, statuses, ns):
-        array = self._DiagnosticArray()
-        conv.set_stamp(array.header.stamp, ns)
-        array.status = statuses
-        self.diagnostics_pub.publish(array)
-
-    def _summary(self):
+    def summary_values(self) -> dict:
+        """The key-values of the heartbeat's ``dct_tcu`` summary status (docs/tcu.md, "TCU node")."""
         s = self.tcu.status()
-        pairing = self.pairing
-        worst = max(conv.status_level(st) for st in self._statuses.values())
-        values = {
+        return {
             'mode': s.mode, **{f'{f}_profile': n for f, n in self.profiles.items()},
             'wait_for_pedals': self.wait_for_pedals, 'calibration_file': self.calibration_file,
-            'sim_time_s': f'{conv.ns_to_seconds(pairing.time_ns):.3f}', 'answered': pairing.answered,
-            'resent_answered': pairing.resent_answered,
-            'states_rejected': self.states_rejected, 'pedals_rejected': pairing.pedals_rejected,
-            **dict(pairing.admission['state'].key_values()), **dict(pairing.admission['pedals'].key_values()),
-            'answered_without_pedals': pairing.answered_without_pedals, 'lockstep_gaps': pairing.lockstep_gaps,
+            'sim_time_s': f'{conv.ns_to_seconds(self.pairing.time_ns):.3f}',
+            **pairing_values(self.pairing, self.states_rejected),
             'core_errors': self.core_errors, 'shift_records': self.shift_records_published,
             'launch_records': self.launch_records_published,
             'fault': s.fault, 'limp_home': s.limp_home,
         }
-        text = 'ok' if worst == OK else 'see the dct_tcu: statuses'
-        return conv.diagnostic_status(rows.DIAG_TCU, worst, text, [(k, value_text(v)) for k, v in values.items()],
-                                      hardware_id=rows.TCU_HARDWARE_ID)
 
     def _heartbeat(self, ns):
-        for name in (rows.DIAG_TCU_STATE, rows.DIAG_TCU_PEDALS):
-            if self._suppressed[name]:
-                self.get_logger().error(f'{name}: {self._suppressed[name]} more of the same: {self._error_text[name]}')
-                self._suppressed[name] = 0
-        self._publish_diagnostics([self._summary(), *self._statuses.values()], ns)
+        self.diagnostics.heartbeat(self.summary_values(), ns)
 
     # --------------------------------------------------------------------------- supervision
     def _supervise(self):
@@ -560,7 +499,7 @@ class TcuNode(Node):
                     f'its pedals ({topics.PEDALS}); is a scenario node running? (wait_for_pedals: false '
                     'answers without)')
             self.get_logger().warning(text)
-            self._set_status(rows.DIAG_TCU_LOCKSTEP, WARN, text, {'waiting_for': 'pedals'}, pending.ns)
+            self.diagnostics.set_status(rows.DIAG_TCU_LOCKSTEP, WARN, text, {'waiting_for': 'pedals'}, pending.ns)
 
     def _clear_long_wait(self, ns):
         """The lockstep status back to OK at the first answer after a long wait or after the step that
@@ -569,7 +508,7 @@ class TcuNode(Node):
         if self._long_wait_warned or gap_reported:
             self._long_wait_warned = False
             self._gap_warned_ns = None
-            self._set_status(rows.DIAG_TCU_LOCKSTEP, OK, 'lockstep running again', {}, ns)
+            self.diagnostics.set_status(rows.DIAG_TCU_LOCKSTEP, OK, 'lockstep running again', {}, ns)
 
 
 # ---------------------------------------------------------------------------------- main

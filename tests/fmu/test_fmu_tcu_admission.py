@@ -32,7 +32,7 @@ def test_stale_and_future_states_are_refused_and_the_fmu_steps_once_per_step(ref
         assert stamps == [k * PERIOD_NS for k in range(1, steps + 1)]   # one answer per step, none to the strays
         (before,), (now,) = rig.driver.command_at(AT_NS - PERIOD_NS), rig.driver.command_at(AT_NS)
         assert before.clutch1_pressure_pa > 0.0 and now.clutch1_pressure_pa > 0.0   # driving on, not safe
-        values = conv.status_values(tcu._summary())
+        values = conv.status_values(tcu.diagnostics.summary(tcu.summary_values()))
         assert values['refused_state_stale'] == '1' and values['refused_state_future'] == '1'
     finally:
         rig.close()
@@ -66,3 +66,34 @@ def test_a_reordered_pair_of_states_reaches_the_fmu_in_order(reference_tcu_fmu, 
     assert answered == [k * PERIOD_NS for k in range(1, steps + 1)]       # every state answered, in order
     tcu, = made
     assert tcu.failure is None and tcu.core.steps == steps and tcu.pairing.admission['state'].counts['future'] >= 1
+
+
+def test_an_unreadable_state_is_counted_by_reason_as_the_tcu_node_counts_it(reference_tcu_fmu, ros_context):
+    """A state whose engine speed is NaN at 3.0 s: the FMU steps on the last good values, the command of
+    that step opens both clutches, and the refusal is in the summary as ``refused_state_invalid`` (as the TCU
+    node's is; before, the FMU node counted it only in ``states_rejected``)."""
+    import math
+
+    from dct_tcu.fmu_tcu_node import FmuTcuNode
+
+    from tcu_node.rig import copy_state
+
+    def nan_engine_speed(msg, ns):
+        if ns != AT_NS:
+            return None
+        bad = copy_state(msg)
+        bad.velocity[list(bad.name).index('engine')] = math.nan
+        return [bad]
+
+    rig = Rig(ros_context, plant=[('end_time_s', END_S)], tcu=[('fmu', str(reference_tcu_fmu))],
+              hook=nan_engine_speed, tcu_class=FmuTcuNode)
+    try:
+        rig.run()
+        tcu = rig.tcu
+        (command,) = rig.driver.command_at(AT_NS)
+        assert command.clutch1_pressure_pa == 0.0 and command.clutch2_pressure_pa == 0.0
+        assert tcu.states_rejected == 1 and tcu.failure is None
+        values = conv.status_values(tcu.diagnostics.summary(tcu.summary_values()))
+        assert values['states_rejected'] == '1' and values['refused_state_invalid'] == '1'
+    finally:
+        rig.close()

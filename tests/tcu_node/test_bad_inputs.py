@@ -116,7 +116,7 @@ def test_stale_and_future_states_are_refused_not_answered_and_change_nothing(rig
     assert now.clutch1_pressure_pa > 0.0 and nxt.clutch1_pressure_pa > 0.0
     _assert_lockstep_went_on(rig)
     assert all(v['input_fault'] == 'none' for _ns, v in driver.status_values())
-    values = conv.status_values(tcu._summary())
+    values = conv.status_values(tcu.diagnostics.summary(tcu.summary_values()))
     assert values['refused_state_stale'] == '1' and values['refused_state_future'] == '1'
 
 

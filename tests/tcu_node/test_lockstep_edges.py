@@ -74,10 +74,10 @@ def test_a_long_wait_for_pedals_is_warned_about(node, states):
     pending = node.pairing.pending
     node.pairing.pending = pending._replace(since=pending.since - 100.0)  # as if it had waited 100 s
     node._supervise()
-    status = node._statuses[rows.DIAG_TCU_LOCKSTEP]
+    status = node.diagnostics.statuses[rows.DIAG_TCU_LOCKSTEP]
     assert conv.status_level(status) == 1 and 'waited' in status.message and 'pedals' in status.message
     node.pairing.on_pedals(_pedals(PERIOD_NS))
-    assert conv.status_level(node._statuses[rows.DIAG_TCU_LOCKSTEP]) == 0
+    assert conv.status_level(node.diagnostics.statuses[rows.DIAG_TCU_LOCKSTEP]) == 0
 
 
 def test_a_core_exception_gives_the_safe_command_and_the_node_goes_on(node, states):
@@ -90,7 +90,7 @@ def test_a_core_exception_gives_the_safe_command_and_the_node_goes_on(node, stat
     (ns, command), = node.published
     assert ns == PERIOD_NS and (command.clutch1_pressure_pa, command.clutch2_pressure_pa) == (0.0, 0.0)
     assert node.core_errors == 1 and node.input_fault == 'core_error'
-    assert 'ZeroDivisionError' in node._statuses[rows.DIAG_TCU_STATE].message
+    assert 'ZeroDivisionError' in node.diagnostics.statuses[rows.DIAG_TCU_STATE].message
     assert command.torque_reduction_nm == 0.0 and math.isfinite(command.clutch1_pressure_pa)
 
 
