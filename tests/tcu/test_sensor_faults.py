@@ -117,3 +117,50 @@ def test_a_dead_wheel_sensor_during_a_brake_downshift_is_not_used_as_the_shift_r
     for sign in (1.0, -1.0):               # acceleration and deceleration of the powertrain
         assert worst_mean_force(faulty, sign) <= 1.1 * worst_mean_force(healthy, sign) + 50.0
     assert faulty[-1][3].gear == healthy[-1][3].gear
+
+
+def test_a_stuck_output_sensor_through_a_brake_downshift_is_the_output_sensor_s_fault_not_a_half_s():
+    """The matrix's ``output_speed_stuck`` on ``brake_32``: the output speed frozen at its value of the
+    start while the car brakes through the 3->2. The on-coming shaft misses gear x the stuck output speed
+    at the end of the shift but matches the wheels: that is the output sensor's fault (OUTPUT_SPEED, the
+    wheels stand in), not a ratio fault of the even half. Before, EVEN_SHAFT_RATIO came first and the TCU
+    limped home on the odd half."""
+    tcu, plant = Tcu(), make_plant(speed_mps=45.0 / 3.6, odd_gear=3, clutch1_locked=True)
+    run(tcu, plant, 1.0, throttle=0.15)
+    stuck = []
+
+    def frozen(t, inputs):
+        if not stuck:
+            stuck.append(inputs.output_speed_radps)
+        inputs.output_speed_radps = stuck[0]
+        return inputs
+
+    log = []
+    run(tcu, plant, 3.0, throttle=0.0, brake=0.4, corrupt=frozen, log=log)
+    final = log[-1][3]
+    assert any(r.from_gear == 3 and r.to_gear == 2 for r in tcu.shift_records)   # the shift was made
+    assert 'OUTPUT_SPEED' in final.faults and final.limp_home == 'none'
+    assert not {'ODD_SHAFT_RATIO', 'EVEN_SHAFT_RATIO'} & set(final.faults)
+
+
+def test_an_offset_output_sensor_from_standstill_is_voted_out_before_any_shaft_ratio_fault():
+    """The matrix's ``output_speed_offset`` on ``wltc_stretch``: the output speed reads 15 rad/s high from
+    standstill on, and the car launches. At low speed a shaft misses gear x output but agrees with gear x
+    wheels within the band the output/wheel vote allows (3 rad/s + 10 %), not within the bare 10 %: the
+    vote names the output sensor and no half is failed. Before, a launch held on the brake and then at 0.3
+    throttle set both halves' ratio faults after OUTPUT_SPEED (limp-home neutral: the car stopped)."""
+    tcu, plant = Tcu(), make_plant()
+
+    def offset(t, inputs):
+        if t >= 0.5:
+            inputs.output_speed_radps += 15.0
+        return inputs
+
+    run(tcu, plant, 2.0, throttle=0.0, brake=1.0, corrupt=offset)          # held on the brake
+    for k in range(5):                                                       # the throttle in 0.5 s to 0.3
+        run(tcu, plant, 0.1, throttle=0.06 * (k + 1), corrupt=offset)
+    log = []
+    run(tcu, plant, 5.0, throttle=0.3, corrupt=offset, log=log)
+    final = log[-1][3]
+    assert plant.state().vehicle_speed_mps > 5.0                  # it launched and drove off
+    assert set(final.faults) == {'OUTPUT_SPEED'} and final.limp_home == 'none'

@@ -5,13 +5,15 @@ kind of shift, the crossover rules, every timeout and abort path, lock-up detect
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from dct_tcu.logic.gears import clutch_of
 from dct_tcu.logic.pressure_profiles import ShiftProfile, slip_trajectory
 from dct_tcu.logic.shift_control import LockDetector
 
-from .standin import CAL, MODEL, make_shift, phases_in_order, run_shift
+from .standin import CAL, MODEL, RATIOS, make_shift, phases_in_order, run_shift
 
 S = CAL.main.shift
 DONE = 'done'
@@ -226,14 +228,29 @@ def test_cancel_stops_at_once():
 
 
 # ------------------------------------------------------------------------ lock-up and checks
-def test_ratio_check_after_the_shift():
+@pytest.mark.parametrize('wheels_agree_with_the_shaft', [False, True])
+def test_ratio_check_after_the_shift(wheels_agree_with_the_shaft):
+    """After lock-up the on-coming shaft must turn at 2nd gear x the output speed. An output speed 1.3 times
+    the shaft's, with the wheels' reference agreeing with the output: the half's ratio fault. With the
+    wheels agreeing with the shaft instead, the output sensor is the suspect and the TCU's output/wheel
+    vote names it: no ratio fault here."""
     toy, shift = make_shift(1, 2, 28.9, 285.0)
+    signals = toy.signals
+
+    def wheels_as_output(*args, **kwargs):
+        sig = signals(*args, **kwargs)
+        return sig if wheels_agree_with_the_shaft else dataclasses.replace(
+            sig, oncoming_reference_radps=RATIOS.shaft_speed(2, sig.output_speed_radps))
+    toy.signals = wheels_as_output
 
     def wrong(i, t, sig):
         if shift.phase == 'complete':
-            t.output = 28.9 * 1.3                 # the output speed sensor disagrees with 2nd gear
+            t.output = 28.9 * 1.3                 # the output speed disagrees with 2nd gear
     run_shift(toy, shift, on_step=wrong)
-    assert shift.record.ratio_ok is False and shift.fault == 'ratio'
+    if wheels_agree_with_the_shaft:
+        assert shift.record.ratio_ok is True and shift.fault == ''
+    else:
+        assert shift.record.ratio_ok is False and shift.fault == 'ratio'
 
 
 def test_lock_detector_counts_samples_and_crossings_inside_the_band():

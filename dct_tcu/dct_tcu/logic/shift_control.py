@@ -492,11 +492,18 @@ class ClutchToClutchShift:
         return out
 
     def _ratio_matches(self, sig: ShiftSignals) -> bool:
-        """After the shift: engine ~ on-coming shaft ~ gear ratio x output, each within the tolerance."""
+        """After the shift: engine ~ on-coming shaft ~ gear ratio x output, each within the tolerance.
+
+        A shaft that misses gear x output but matches the wheels' reference (``oncoming_reference_radps``)
+        is not a ratio fault of its half: the output speed sensor is then the suspect, and the TCU's
+        output/wheel vote names it (OUTPUT_SPEED) -- a stuck output sensor had set the on-coming half's
+        ratio fault and sent the TCU to limp-home on the other half."""
         tol = self.cal.ratio_check_tolerance
         expected_shaft = self.ratios.shaft_speed(self.to_gear, sig.output_speed_radps)
         shaft = sig.oncoming_shaft_speed_radps
         if abs(expected_shaft) < 20.0:
             return True      # too slow to judge
-        return (abs(shaft - expected_shaft) <= tol * abs(expected_shaft)
-                and abs(sig.engine_speed_radps - shaft) <= tol * abs(shaft))
+        wheels = sig.oncoming_reference_radps
+        on_ratio = (abs(shaft - expected_shaft) <= tol * abs(expected_shaft)
+                    or (wheels is not None and abs(wheels) >= 20.0 and abs(shaft - wheels) <= tol * abs(wheels)))
+        return on_ratio and abs(sig.engine_speed_radps - shaft) <= tol * abs(shaft)

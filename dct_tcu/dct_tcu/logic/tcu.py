@@ -298,8 +298,12 @@ class Tcu:
         output_speed, wheel_speed = inputs.output_speed_radps, inputs.wheel_speed_radps
         for shaft, gear, speed in (('odd', odd_meshed, odd_speed), ('even', even_meshed, even_speed)):
             expected = self.ratios.shaft_speed(gear, output_speed) if gear else None
-            if expected is not None and not plausibility.disagrees(speed, self.ratios.shaft_speed(gear, wheel_speed)):
-                expected = None        # the shaft agrees with the wheels: the output speed sensor is the suspect
+            # A shaft that agrees with the wheels -- within the band the output/wheel vote allows them, at
+            # the shaft's ratio -- makes the output speed sensor the suspect: that vote decides, not this check
+            # (with the bare tolerance here, a stuck or offset output sensor set this half's fault first).
+            if expected is not None and plausibility.speeds_agree(speed / self.ratios.shaft_speed(gear, 1.0),
+                                                                  wheel_speed):
+                expected = None
             if plausibility.shaft_ratio(shaft, speed, expected, now) and ratio_fault(shaft) not in active:
                 faults.set(ratio_fault(shaft), now,
                            f'{shaft} shaft {speed:.1f} rad/s, gear {gear} expects {expected:.1f} rad/s')
