@@ -15,6 +15,7 @@ from dct_scenarios.safety.report import text_matrix, write_html, write_json
 
 MINI = Path(__file__).with_name('mini_matrix.yaml')
 SILENT = Path(__file__).with_name('silent_matrix.yaml')
+LATENT = Path(__file__).with_name('latent_matrix.yaml')
 CELL_FIELDS = {'fault', 'maneuver', 'expected_fault_code', 'detected_fault_codes', 'detection_time_s', 'reaction',
                'limp_home', 'safety', 'verdict', 'recording'}
 
@@ -39,6 +40,29 @@ def test_the_mini_matrix_judges_every_cell(tmp_path):
     assert 'figures/odd_shaft_speed_zero__brake_32.png' in html
     back = json.loads(write_json(result, tmp_path / 'matrix.json').read_text())
     assert back['summary']['counts'] == result['summary']['counts']
+
+
+def test_a_latent_fault_is_timed_from_its_first_effect_not_its_start(tmp_path):
+    """The CL1 pressure sensor stuck at 0 from 1.0 s, in 2nd with CL1 open: until the 2->3 fills CL1 it
+    reads what CL1 has, and nothing could tell. Its first effect is when the fault-free run's CL1 pressure
+    leaves 0 (read here from that run's plant state, not by the matrix's rule), and the detection goal is
+    timed from there: 0.3 s, within the table's 0.5 s (from the fault's start it would be 3.8 s)."""
+    import numpy as np
+
+    from dct_scenarios.recording.reader import read_recording
+
+    result = run_matrix(load_matrix(LATENT), tmp_path, jobs=2, transport='loopback')
+    cells = {c['fault']: c for c in result['cells']}
+    cell, baseline = cells['clutch1_pressure_sensor_stuck_zero'], cells['no_fault']
+    assert baseline['verdict'] == 'pass' and cell['fault_window_s'][0] == pytest.approx(1.0)
+    healthy = read_recording(baseline['recording'])
+    pressure = healthy.effort('clutch1_pressure')
+    rises = np.flatnonzero((healthy.t_s >= 1.0) & (np.abs(pressure) > 1e-6))
+    assert cell['first_effect_s'] == pytest.approx(healthy.t_s[rises[0]], abs=1e-9) and cell['first_effect_s'] > 4.0
+    detected = next(d['t_s'] for d in cell['detected_fault_codes'] if d['code'] == 'CLUTCH1_PRESSURE')
+    assert cell['detection_time_s'] == pytest.approx(detected - cell['first_effect_s'], abs=1e-9)
+    assert cell['detection_time_s'] <= 0.5 and cell['safety']['detection']['pass']
+    assert cell['verdict'] == 'pass' and cell['limp_home'] == 'even'
 
 
 @pytest.mark.parametrize('transport', ['dds', 'loopback'])

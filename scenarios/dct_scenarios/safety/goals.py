@@ -165,6 +165,101 @@ def limp_home_entry(run: FaultRun) -> tuple[float | None, str]:
     return None, 'none'
 
 
+def detection_goal(detected, code, start_s, within_s, first_effect_s=None) -> dict:
+    """The detection goal: the TCU reported ``code`` within ``within_s`` of the fault's first effect
+    (``first_effect_s``, :func:`first_departure`; the fault's start when it is not known). ``detected``:
+    (time, fault name) as :func:`tcu_faults` gives them. No expected code or no fault: passed, no value."""
+    if not code or start_s is None:
+        return _goal(None, within_s, True, 's')
+    since = start_s if first_effect_s is None else max(start_s, first_effect_s)
+    hits = [ft for ft, name in detected if name == code and ft >= start_s - 1e-9]
+    detection = hits[0] - since if hits else None
+    return _goal(detection, within_s, detection is not None and detection <= within_s + 1e-9, 's')
+
+
+# What the TCU received, what it sent, what the plant received and did: a fault run's topic and the topic
+# of the same thing in the fault-free run (there the TCU reads the plant's and the driver's topics directly).
+DEPARTURE_TOPICS = ((topics.FAULT_TCU_STATE, topics.PLANT_STATE), (topics.FAULT_TCU_PEDALS, topics.PEDALS),
+                    (topics.FAULT_TCU_COMMAND, topics.TCU_COMMAND), (topics.TCU_COMMAND, topics.TCU_COMMAND),
+                    (topics.PLANT_STATE, topics.PLANT_STATE))
+
+
+# A value that moved by less than this (SI units, plus a relative 1e-9) has not departed: a sensor stuck
+# at standstill differs from the truth only by the rounding of a shaft at rest (~1e-15 rad/s) until the
+# car moves, which no check could see.
+DEPARTURE_TOLERANCE = 1e-6
+
+
+def _first_message_per_stamp(path, wanted) -> dict:
+    """{topic: {header stamp ns: the first message's bytes}} of the topics ``wanted`` (CRC-checked read)."""
+    from mcap.reader import make_reader
+
+    from dct_msgs_py import cdr
+
+    out = {topic: {} for topic in wanted}
+    with open(path, 'rb') as stream:
+        for _schema, channel, message in make_reader(stream, validate_crcs=True).iter_messages(
+                topics=list(wanted), log_time_order=False):
+            out[channel.topic].setdefault(cdr.stamp_ns(message.data), message.data)
+    return out
+
+
+def _values(data, type_name):
+    from dct_msgs_py import conversions as conv
+
+    message = conv.deserialize(data, type_name)
+    if type_name == 'sensor_msgs/msg/Joy':
+        return (), (tuple(message.axes), tuple(float(b) for b in message.buttons))
+    return tuple(message.name), (tuple(message.position), tuple(message.velocity), tuple(message.effort))
+
+
+def _departs(mine, theirs, type_name) -> bool:
+    """Two messages of one stamp differ by more than :data:`DEPARTURE_TOLERANCE` (or one is missing)."""
+    if mine == theirs:
+        return False
+    if mine is None or theirs is None:
+        return True
+    names_a, slots_a = _values(mine, type_name)
+    names_b, slots_b = _values(theirs, type_name)
+    if names_a != names_b or [len(x) for x in slots_a] != [len(x) for x in slots_b]:
+        return True
+    a = np.array([v for slot in slots_a for v in slot], dtype=float)
+    b = np.array([v for slot in slots_b for v in slot], dtype=float)
+    nan_a, nan_b = np.isnan(a), np.isnan(b)
+    if (nan_a != nan_b).any():
+        return True
+    ok = ~nan_a
+    return bool((np.abs(a[ok] - b[ok]) > DEPARTURE_TOLERANCE + 1e-9 * np.abs(b[ok])).any())
+
+
+def first_departure(path, baseline_path, since_s: float) -> float | None:
+    """The fault's first effect: the first step, at or after ``since_s`` (its start), at which the fault run
+    ``path`` departs from the fault-free run of its manoeuvre ``baseline_path`` -- a message the TCU
+    received or sent, or the plant received or published, with a value that differs from that run's of the
+    same stamp (beyond :data:`DEPARTURE_TOLERANCE`), or missing from one of them. None when the run never
+    departs. Both runs are deterministic, so until then the fault has changed nothing that anyone could
+    see: a sensor stuck at the value it has anyway, a clutch actuator that is not used (a latent fault,
+    dormant until activated, in the dependability sense)."""
+    faulted = _first_message_per_stamp(path, {fault_topic for fault_topic, _same in DEPARTURE_TOPICS})
+    healthy = _first_message_per_stamp(baseline_path, {same for _fault_topic, same in DEPARTURE_TOPICS})
+    since_ns = round(since_s * 1e9)
+    first = None
+    for fault_topic, same in DEPARTURE_TOPICS:
+        mine, theirs = faulted[fault_topic], healthy[same]
+        if not mine:                      # a topic the fault run does not have: nothing to compare
+            continue
+        type_name = topics.type_name(fault_topic)
+        for stamp in sorted(set(mine) | set(theirs)):
+            if stamp < since_ns - 1:
+                continue
+            if first is not None and stamp >= first:
+                break
+            if _departs(mine.get(stamp), theirs.get(stamp), type_name):
+                first = stamp
+                break
+    return None if first is None else first * 1e-9
+
+
 def evaluate(run: FaultRun, goals: dict, plant_parameters, expect: dict | None = None) -> dict:
     """Every goal on one run (see the module table). ``expect``: the reaction table's row of the fault
     (``fault_code``, ``detect_within_s``, ``stall_unavoidable``), None for a run without one."""
@@ -222,16 +317,7 @@ def evaluate(run: FaultRun, goals: dict, plant_parameters, expect: dict | None =
     out['gear_overspeed'] = _goal(peak, limiter, peak <= limiter, 'rad/s')
 
     within = expect.get('detect_within_s', goals['detection']['default_within_s'])
-    code = expect.get('fault_code')
-    start = fault_start(run)
-    detection = None
-    if code and start is not None:
-        hits = [ft for ft, name in tcu_faults(run) if name == code and ft >= start - 1e-9]
-        detection = hits[0] - start if hits else None
-        ok = detection is not None and detection <= within + 1e-9
-        out['detection'] = _goal(detection, within, ok, 's')
-    else:
-        out['detection'] = _goal(None, within, True, 's')
+    out['detection'] = detection_goal(tcu_faults(run), expect.get('fault_code'), fault_start(run), within)
 
     g = goals['limp_home_drive_away']
     entry, mode = limp_home_entry(run)

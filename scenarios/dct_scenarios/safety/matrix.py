@@ -20,7 +20,10 @@ A matrix file (YAML; the default is ``default_matrix.yaml`` beside this module):
 
 Each cell is one closed-loop run (``loop.runner.run_scenario`` with the fault) in a process of its own,
 with its own ROS context and discovery OFF, recorded to ``OUT/runs/<fault>__<maneuver>.mcap``, then read
-back and judged (``goals.evaluate``); a ``no_fault`` row runs every manoeuvre without a fault. Verdict:
+back and judged (``goals.evaluate``); a ``no_fault`` row runs every manoeuvre without a fault. Once every
+cell has run, the detection goal of each cell with an expected fault code is timed from the fault's first
+effect -- the first step at which its run departs from the manoeuvre's ``no_fault`` run
+(``goals.first_departure``, ``first_effect_s``) -- and the cell judged again (:func:`decide`). Verdict:
 
 * ``error``   the run or its analysis failed (the message is kept);
 * ``fail``    a safety goal does not hold, or the expected fault code came late or not at all, or the
@@ -172,7 +175,8 @@ def run_cell(task: dict) -> dict:
     row = {'fault': task['fault'], 'maneuver': task['maneuver'], 'expected_fault_code': task['expect'].get('fault_code'),
            'detected_fault_codes': [], 'detection_time_s': None, 'reaction': {}, 'limp_home': 'none',
            'safety': {}, 'verdict': 'error', 'recording': task['recording'], 'figure': None, 'fault_active': False,
-           'fault_window_s': None, 'message': '', 'wall_s': None}
+           'fault_window_s': None, 'first_effect_s': None, 'has_fault': task['spec'] is not None, 'message': '',
+           'wall_s': None}
     start = time.monotonic()
     try:
         from dct_plant.model.parameters import load_parameters
@@ -217,24 +221,34 @@ def judge(row: dict, run, safety: dict, expect: dict) -> None:
                        'final_state': last.get('state'), 'final_gear': last.get('gear'),
                        'shifts_after_fault': _shifts_after(run, start), 'expected': expect.get('reaction', '')}
     row['safety'] = safety
+    row['has_fault'] = bool(run.windows)
+    decide(row, expect)
+
+
+def decide(row: dict, expect: dict) -> None:
+    """The row's verdict and message from its goals, detections and limp-home (see the module docstring)."""
+    safety, mode = row['safety'], row['limp_home']
+    detected = [(d['t_s'], d['code']) for d in row['detected_fault_codes']]
     goals_ok = all(g['pass'] for name, g in safety.items() if name != 'detection')
     expected_code = expect.get('fault_code')
     expected_limp = expect.get('limp_home', 'none')
     problems = [f'{name} {g["value"]} beyond {g["limit"]} {g["unit"]}'.strip()
                 for name, g in safety.items() if not g['pass'] and name != 'detection']
-    if run.windows == {} and not expect.get('fault_code') and expect.get('reaction') == NO_FAULT_REACTION:
+    if not row['has_fault'] and not expect.get('fault_code') and expect.get('reaction') == NO_FAULT_REACTION:
         problems += [f'TCU fault {name} at {t:.2f} s' for t, name in detected]
         row['verdict'] = 'fail' if problems else 'pass'      # the no_fault row: normal operation
         row['message'] = '; '.join(problems)
         return
-    if start is None:
+    if not row['fault_active']:
         row['verdict'] = 'not_detected_ok' if goals_ok else 'fail'
         row['message'] = 'the fault\'s event did not happen in this manoeuvre' + (
             '' if goals_ok else ': ' + '; '.join(problems))
         return
     if expected_code is not None:
         if not safety['detection']['pass']:
-            problems.append(f'{expected_code} not reported within {safety["detection"]["limit"]} s'
+            effect = row.get('first_effect_s')
+            since = '' if effect is None else f' of its first effect at {effect:.2f} s'
+            problems.append(f'{expected_code} not reported within {safety["detection"]["limit"]} s{since}'
                             + (f' (after {safety["detection"]["value"]:.3f} s)'
                                if safety['detection']['value'] not in (None, float('inf')) else ''))
         if mode != expected_limp:
@@ -293,6 +307,7 @@ def run_matrix(matrix: Matrix, out_dir, jobs: int = 2, goals_path=None, progress
             cells.append(cell)
             if progress is not None:
                 progress(len(cells), len(tasks), cell)
+        _time_from_first_effects(pool, cells, {f.name: f.expect for f in matrix.faults})
     cells.sort(key=lambda c: order[(c['fault'], c['maneuver'])])
     counts = {verdict: sum(1 for c in cells if c['verdict'] == verdict) for verdict in VERDICTS}
     summary = {'matrix': str(matrix.path), 'faults': len(matrix.faults), 'maneuvers': len(matrix.maneuvers),
@@ -300,6 +315,35 @@ def run_matrix(matrix: Matrix, out_dir, jobs: int = 2, goals_path=None, progress
                'goals_failed': _goals_failed(cells)}
     return {'summary': summary, 'cells': cells,
             'maneuvers': [m.name for m in matrix.maneuvers], 'faults': [f.name for f in matrix.faults]}
+
+
+def _time_from_first_effects(pool, cells, expects) -> None:
+    """The detection goal of each cell with an expected fault code timed from the fault's first effect
+    (``goals.first_departure``: the first step at which the run departs from its manoeuvre's ``no_fault``
+    run), not from its start, and the cell judged again; ``first_effect_s`` in the cell. A latent fault --
+    a sensor stuck at the value it reads anyway, a clutch not yet used -- cannot be detected before it has
+    an effect. Without a ``no_fault`` run of the manoeuvre (``baseline: false``, ``--only``) the goal stays
+    timed from the start."""
+    from .goals import detection_goal, first_departure
+
+    baselines = {c['maneuver']: c['recording'] for c in cells if c['fault'] == NO_FAULT and c['verdict'] != 'error'}
+    todo = [c for c in cells if c['verdict'] != 'error' and c['has_fault'] and c['fault_active']
+            and c['expected_fault_code'] and c['maneuver'] in baselines]
+    futures = [pool.submit(first_departure, c['recording'], baselines[c['maneuver']], c['fault_window_s'][0])
+               for c in todo]
+    for cell, future in zip(todo, futures):
+        try:
+            effect = future.result()
+        except Exception as error:                    # noqa: BLE001 -- a cell that fails is an error cell
+            cell['verdict'], cell['message'] = 'error', f'first effect: {type(error).__name__}: {error}'
+            continue
+        cell['first_effect_s'] = None if effect is None else round(effect, 6)
+        goal = cell['safety']['detection']
+        detected = [(d['t_s'], d['code']) for d in cell['detected_fault_codes']]
+        cell['safety']['detection'] = detection_goal(detected, cell['expected_fault_code'], cell['fault_window_s'][0],
+                                                     goal['limit'], effect)
+        cell['detection_time_s'] = cell['safety']['detection']['value']
+        decide(cell, expects[cell['fault']])
 
 
 def _goals_failed(cells) -> dict:
