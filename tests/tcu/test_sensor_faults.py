@@ -164,3 +164,23 @@ def test_an_offset_output_sensor_from_standstill_is_voted_out_before_any_shaft_r
     final = log[-1][3]
     assert plant.state().vehicle_speed_mps > 5.0                  # it launched and drove off
     assert set(final.faults) == {'OUTPUT_SPEED'} and final.limp_home == 'none'
+
+
+def test_an_offset_output_sensor_at_standstill_is_voted_out_after_the_debounce():
+    """The matrix's ``output_speed_offset`` on ``wltc_stretch``: the car stands, held on the brake, and the
+    output speed reads 15 rad/s from 0.5 s while the wheels read 0. The meshed gear's shaft stands too and
+    votes with the wheels within the output/wheel band, so OUTPUT_SPEED is set once the debounce has run.
+    Before, the vote compared the wheels with the shaft within 10 % of the shaft's own creep (about
+    1e-6 rad/s) and stayed undecided for 1.5 s."""
+    tcu, plant = Tcu(), make_plant()
+    log = []
+
+    def offset(t, inputs):
+        if t >= 0.5:
+            inputs.output_speed_radps += 15.0
+        return inputs
+
+    run(tcu, plant, 2.0, throttle=0.0, brake=1.0, corrupt=offset, log=log)
+    found = next(s.time_s for _state, _i, _o, s in log if 'OUTPUT_SPEED' in s.faults)
+    assert found - 0.5 <= P.plausibility_time_s + 0.02
+    assert set(log[-1][3].faults) == {'OUTPUT_SPEED'} and log[-1][3].limp_home == 'none'

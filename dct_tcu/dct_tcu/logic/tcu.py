@@ -327,19 +327,22 @@ class Tcu:
         output, wheel = inputs.output_speed_radps, inputs.wheel_speed_radps
         if not self.plausibility.speed_pair(output, wheel, inputs.time_s):
             return inputs
-        cal = self.calibration.main
         estimate = None
         for shaft, gear in (('odd', odd_meshed), ('even', even_meshed)):
             if gear and estimate is None:
                 estimate = inputs.shaft_speed(shaft) / self.ratios.shaft_speed(gear, 1.0)
         if estimate is None:
             return inputs
-        tolerance = cal.protection.plausibility_tolerance * max(abs(estimate), 1e-9)
-        if abs(wheel - estimate) <= tolerance < abs(output - estimate):
+        # The shaft votes within the band output and wheels are allowed apart (speeds_agree), not within
+        # 10 % of its own speed alone: at standstill a shaft creeping at 1e-6 rad/s left the vote undecided
+        # for 1.5 s while the output sensor read 15 rad/s and the wheels 0.
+        agree = self.plausibility.speeds_agree
+        wheel_agrees, output_agrees = agree(estimate, wheel), agree(estimate, output)
+        if wheel_agrees and not output_agrees:
             faults.set(Fault.OUTPUT_SPEED, inputs.time_s, f'output {output:.1f} rad/s, wheels {wheel:.1f} rad/s, '
                                                           f'meshed gear {estimate:.1f} rad/s')
             return replace(inputs, output_speed_radps=wheel)
-        if abs(output - estimate) <= tolerance < abs(wheel - estimate):
+        if output_agrees and not wheel_agrees:
             faults.set(Fault.WHEEL_SPEED, inputs.time_s, f'wheels {wheel:.1f} rad/s, output {output:.1f} rad/s, '
                                                          f'meshed gear {estimate:.1f} rad/s')
             return replace(inputs, wheel_speed_radps=output)
