@@ -57,7 +57,7 @@ def test_a_latent_fault_is_timed_from_its_first_effect_not_its_start(tmp_path):
     assert baseline['verdict'] == 'pass' and cell['fault_window_s'][0] == pytest.approx(1.0)
     healthy = read_recording(baseline['recording'])
     pressure = healthy.effort('clutch1_pressure')
-    rises = np.flatnonzero((healthy.t_s >= 1.0) & (np.abs(pressure) > 1e-6))
+    rises = np.flatnonzero((healthy.t_s >= 1.0) & (np.abs(pressure) > 1e-3))
     assert cell['first_effect_s'] == pytest.approx(healthy.t_s[rises[0]], abs=1e-9) and cell['first_effect_s'] > 4.0
     detected = next(d['t_s'] for d in cell['detected_fault_codes'] if d['code'] == 'CLUTCH1_PRESSURE')
     assert cell['detection_time_s'] == pytest.approx(detected - cell['first_effect_s'], abs=1e-9)

@@ -184,10 +184,11 @@ DEPARTURE_TOPICS = ((topics.FAULT_TCU_STATE, topics.PLANT_STATE), (topics.FAULT_
                     (topics.PLANT_STATE, topics.PLANT_STATE))
 
 
-# A value that moved by less than this (SI units, plus a relative 1e-9) has not departed: a sensor stuck
-# at standstill differs from the truth only by the rounding of a shaft at rest (~1e-15 rad/s) until the
-# car moves, which no check could see.
-DEPARTURE_TOLERANCE = 1e-6
+# A value that moved by less than this (SI units: 1 mrad/s, 1 mPa, 1 mN m ..., plus a relative 1e-9) has
+# not departed: far below any sensor's resolution, far above what separates a sensor stuck at standstill
+# from the truth until the car moves (the rounding of a shaft at rest, 1e-15 rad/s, or its creep against a
+# clutch at kiss pressure, 1e-6 rad/s), which no check could see.
+DEPARTURE_TOLERANCE = 1e-3
 
 
 def _first_message_per_stamp(path, wanted) -> dict:
