@@ -427,34 +427,41 @@ def _indexed_messages(body, index):
 
 # ------------------------------------------------------------------------- DiagnosticArray
 def decode_diagnostic_array(data):
-    """(stamp_ns, [(level, name, message, hardware_id, {key: value})]) of a raw DiagnosticArray."""
+    """(stamp_ns, [(level, name, message, hardware_id, {key: value})]) of a raw DiagnosticArray.
+
+    One loop over the strings, inlined: a recording of the whole WLTC has 2,956 TCU statuses of 25
+    key-values each, and a helper call per string was most of their decoding time."""
     order = _endian(data, 'DiagnosticArray')
-    u32 = struct.Struct(order + 'I')
+    data = bytes(data)
+    u32 = struct.Struct(order + 'I').unpack_from
     sec, nsec = struct.unpack_from(order + 'iI', data, 4)
-
-    def string(at):
-        at = _align(at, 4)
-        (length,) = u32.unpack_from(data, at)
-        return bytes(data[at + 4:at + 3 + length]).decode('utf-8', 'replace'), at + 4 + length
-
     at = _skip_frame_id(data, order)
-    (n_status,) = u32.unpack_from(data, at)
+    (n_status,) = u32(data, at)
     at += 4
     statuses = []
     for _ in range(n_status):
         level = data[at]
-        name, at = string(at + 1)
-        message, at = string(at)
-        hardware_id, at = string(at)
-        at = _align(at, 4)
-        (n_values,) = u32.unpack_from(data, at)
+        at += 1
+        texts = []                                   # name, message, hardware id
+        for _text in range(3):
+            at += (-(at - 4)) % 4
+            (length,) = u32(data, at)
+            texts.append(data[at + 4:at + 3 + length].decode('utf-8', 'replace'))
+            at += 4 + length
+        at += (-(at - 4)) % 4
+        (n_values,) = u32(data, at)
         at += 4
         values = {}
-        for _ in range(n_values):
-            key, at = string(at)
-            value, at = string(at)
-            values[key] = value
-        statuses.append((level, name, message, hardware_id, values))
+        for _value in range(n_values):
+            at += (-(at - 4)) % 4
+            (length,) = u32(data, at)
+            key = data[at + 4:at + 3 + length].decode('utf-8', 'replace')
+            at += 4 + length
+            at += (-(at - 4)) % 4
+            (length,) = u32(data, at)
+            values[key] = data[at + 4:at + 3 + length].decode('utf-8', 'replace')
+            at += 4 + length
+        statuses.append((level, *texts, values))
     return sec * 1_000_000_000 + nsec, statuses
 
 
