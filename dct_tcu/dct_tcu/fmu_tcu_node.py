@@ -156,8 +156,9 @@ class FmuTcuNode(Node):
         """Pedals read for a step: ERROR ``dct_tcu: pedals`` once per distinct text, OK again at the first
         valid pedals after."""
         if error is not None:
-            self.diagnostics.report(rows.DIAG_TCU_PEDALS, ns, f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: '
-                         f'{error}; using the last valid pedals')
+            self.diagnostics.report(rows.DIAG_TCU_PEDALS, ns,
+                                    f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: {error}; '
+                                    'using the last valid pedals')
         else:
             self.diagnostics.clear(rows.DIAG_TCU_PEDALS, ns, 'pedals valid again')
 
@@ -181,8 +182,8 @@ class FmuTcuNode(Node):
             self.states_rejected += 1
             self.pairing.admission['state'].counts[admission.INVALID] += 1
             values = self._good_state
-            self.diagnostics.report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: {error}: both clutches '
-                         'open (the FMU steps on the last good values)')
+            self.diagnostics.report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: {error}: '
+                                    'both clutches open (the FMU steps on the last good values)')
         else:
             self._good_state = values
             self.diagnostics.clear(rows.DIAG_TCU_STATE, ns, 'plant state valid again')

@@ -62,9 +62,9 @@ from dct_msgs_py.node_support import configure_or_destroy, descriptor, run_main
 from .lockstep_pairing import LockstepPairing
 from .logic import CalibrationError, Fault, Tcu, TcuOutput, load_calibration
 from .logic.calibration import MODES
-from .seat_diagnostics import SeatDiagnostics, pairing_values, value_text
 from .logic.profile_selection import (PROFILE_FAMILIES, TcuConfigurationError, check_mode, profile_tables,
                                       resolve_profiles)
+from .seat_diagnostics import SeatDiagnostics, pairing_values, value_text
 from .state_inputs import StateDecoder, to_inputs
 
 NODE_NAME = 'dct_tcu'
@@ -258,10 +258,12 @@ class TcuNode(Node):
         valid pedals after."""
         if error is not None:
             self.diagnostics.report(rows.DIAG_TCU_PEDALS, ns,
-                         f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: {error}; '
-                         'using the last valid pedals', {'rejected': self.pairing.pedals_rejected}, key=str(error))
+                                    f'rejected {topics.PEDALS} stamped {conv.ns_to_seconds(ns):.9f} s: {error}; '
+                                    'using the last valid pedals', {'rejected': self.pairing.pedals_rejected},
+                                    key=str(error))
         elif self.diagnostics.in_error(rows.DIAG_TCU_PEDALS):
-            self.diagnostics.clear(rows.DIAG_TCU_PEDALS, ns, 'pedals valid again', {'rejected': self.pairing.pedals_rejected})
+            self.diagnostics.clear(rows.DIAG_TCU_PEDALS, ns, 'pedals valid again',
+                                   {'rejected': self.pairing.pedals_rejected})
 
     def _lockstep_gap_ended(self, ns, since_ns):
         """The lockstep taken up again at ``ns`` after a gap: WARN ``dct_tcu: lockstep`` at that step (OK again at
@@ -271,8 +273,8 @@ class TcuNode(Node):
                 f'(no state or pedals since {conv.ns_to_seconds(since_ns):.9f} s; state and pedals '
                 f'stamped alike came)')
         self.get_logger().warning(text)
-        self.diagnostics.set_status(rows.DIAG_TCU_LOCKSTEP, WARN, text, {'gaps': self.pairing.lockstep_gaps, 'gap_s': gap_s},
-                         ns)
+        self.diagnostics.set_status(rows.DIAG_TCU_LOCKSTEP, WARN, text,
+                                    {'gaps': self.pairing.lockstep_gaps, 'gap_s': gap_s}, ns)
         self._gap_warned_ns = ns
 
     # ------------------------------------------------------------------------------ stepping
@@ -296,8 +298,9 @@ class TcuNode(Node):
             self.core_errors += 1
             fault = 'core_error'
             self.diagnostics.report(rows.DIAG_TCU_STATE, ns,
-                         f'TCU core raised {type(error).__name__}: {error} at t = {time_s:.3f} s: both clutches open',
-                         {'core_errors': self.core_errors}, key=f'core raised {type(error).__name__}: {error}')
+                                    f'TCU core raised {type(error).__name__}: {error} at t = {time_s:.3f} s: '
+                                    'both clutches open',
+                                    {'core_errors': self.core_errors}, key=f'core raised {type(error).__name__}: {error}')
             out = self._safe_command()
         else:
             isfinite = math.isfinite
@@ -307,15 +310,17 @@ class TcuNode(Node):
                 self.core_errors += 1
                 fault = 'core_error'
                 self.diagnostics.report(rows.DIAG_TCU_STATE, ns,
-                             f'TCU core commanded non-finite values {values} at t = {time_s:.3f} s: both clutches open',
-                             {'core_errors': self.core_errors}, key='core commanded non-finite values')
+                                        f'TCU core commanded non-finite values {values} at t = {time_s:.3f} s: '
+                                        'both clutches open',
+                                        {'core_errors': self.core_errors}, key='core commanded non-finite values')
                 out = self._safe_command()
             elif not decoded.ok:
                 out = TcuOutput(0.0, 0.0, out.odd_gear_target, out.even_gear_target, 0.0)
             elif self.tcu.monitor.implausible:
                 fault = self._implausible_state(ns, time_s, self.tcu.monitor.implausible)
         if fault == 'none' and self.diagnostics.in_error(rows.DIAG_TCU_STATE):
-            self.diagnostics.clear(rows.DIAG_TCU_STATE, ns, 'plant state valid again', {'rejected': self.states_rejected})
+            self.diagnostics.clear(rows.DIAG_TCU_STATE, ns, 'plant state valid again',
+                                   {'rejected': self.states_rejected})
         self.input_fault = fault
         self.last_command = out
         self._publish_command(ns, out)
@@ -328,9 +333,9 @@ class TcuNode(Node):
         self.pairing.admission['state'].counts[admission.IMPLAUSIBLE] += 1
         fields = ' '.join(p.split(':', 1)[0] for p in problems)
         self.diagnostics.report(rows.DIAG_TCU_STATE, ns, f'plant state stamped {time_s:.9f} s: implausible: '
-                     + '; '.join(problems) + ': both clutches open',
-                     {'rejected': self.states_rejected, 'kind': 'implausible', 'fields': fields},
-                     key=f'implausible {fields}')
+                                + '; '.join(problems) + ': both clutches open',
+                                {'rejected': self.states_rejected, 'kind': 'implausible', 'fields': fields},
+                                key=f'implausible {fields}')
         return 'state_implausible'
 
     def _safe_command(self):

@@ -86,6 +86,7 @@ KICK, KICK_S = 0.5, 0.03       # speed first: off-going torque cut to (1 - KICK)
 COMPLETE_MARGIN = 1.2          # on-coming at lock-up: at least this x its static critical pressure
 SPEED_FIRST_ONSET = 0.3     # speed-first: a slower onset lets the off-going clutch break away smoothly
 LANDING_FRACTION = 0.25     # last quarter of the planned speed change: slip rate and torque cut go to zero
+RATIO_CHECK_MIN_RADPS = 20.0  # the end-of-shift ratio check judges only shaft speeds above this
 
 
 @dataclass
@@ -501,9 +502,12 @@ class ClutchToClutchShift:
         tol = self.cal.ratio_check_tolerance
         expected_shaft = self.ratios.shaft_speed(self.to_gear, sig.output_speed_radps)
         shaft = sig.oncoming_shaft_speed_radps
-        if abs(expected_shaft) < 20.0:
+        if abs(expected_shaft) < RATIO_CHECK_MIN_RADPS:
             return True      # too slow to judge
+
+        def near(reference):
+            return abs(reference) >= RATIO_CHECK_MIN_RADPS and abs(shaft - reference) <= tol * abs(reference)
+
         wheels = sig.oncoming_reference_radps
-        on_ratio = (abs(shaft - expected_shaft) <= tol * abs(expected_shaft)
-                    or (wheels is not None and abs(wheels) >= 20.0 and abs(shaft - wheels) <= tol * abs(wheels)))
+        on_ratio = near(expected_shaft) or (wheels is not None and near(wheels))
         return on_ratio and abs(sig.engine_speed_radps - shaft) <= tol * abs(shaft)

@@ -225,10 +225,15 @@ def judge(row: dict, run, safety: dict, expect: dict) -> None:
     decide(row, expect)
 
 
+def _detections(row: dict) -> list:
+    """(time, fault name) of each TCU fault code the row records, as ``goals.tcu_faults`` gives them."""
+    return [(d['t_s'], d['code']) for d in row['detected_fault_codes']]
+
+
 def decide(row: dict, expect: dict) -> None:
     """The row's verdict and message from its goals, detections and limp-home (see the module docstring)."""
     safety, mode = row['safety'], row['limp_home']
-    detected = [(d['t_s'], d['code']) for d in row['detected_fault_codes']]
+    detected = _detections(row)
     goals_ok = all(g['pass'] for name, g in safety.items() if name != 'detection')
     expected_code = expect.get('fault_code')
     expected_limp = expect.get('limp_home', 'none')
@@ -338,10 +343,9 @@ def _time_from_first_effects(pool, cells, expects) -> None:
             cell['verdict'], cell['message'] = 'error', f'first effect: {type(error).__name__}: {error}'
             continue
         cell['first_effect_s'] = None if effect is None else round(effect, 6)
-        goal = cell['safety']['detection']
-        detected = [(d['t_s'], d['code']) for d in cell['detected_fault_codes']]
-        cell['safety']['detection'] = detection_goal(detected, cell['expected_fault_code'], cell['fault_window_s'][0],
-                                                     goal['limit'], effect)
+        cell['safety']['detection'] = detection_goal(_detections(cell), cell['expected_fault_code'],
+                                                     cell['fault_window_s'][0], cell['safety']['detection']['limit'],
+                                                     effect)
         cell['detection_time_s'] = cell['safety']['detection']['value']
         decide(cell, expects[cell['fault']])
 
