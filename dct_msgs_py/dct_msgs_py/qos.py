@@ -22,6 +22,14 @@ RELIABLE writer also serves the BEST_EFFORT, depth-1 reader that rclpy's ``use_s
 time source creates, while a recorder subscribing RELIABLE sees every tick. A node that needs only
 the newest tick (the TCU seats' end of a gap) reads it with :data:`CLOCK_NEWEST_QOS`, that reader.
 
+A recorder (:func:`recorder_qos_for`) reads the lockstep topics and ``/clock`` with the same profile but a
+history of :data:`RECORDER_DEPTH` = 5000: it is not in the barrier, so nothing re-sends what it misses, and
+a flood on a lockstep topic can hold its process up for longer than 1000 samples take to arrive (15,000
+stray states a second fill 1000 in 67 ms). 5000 is as deep as Fast DDS keeps a reader's history with its
+default resource limits (``max_samples`` 5000: a reader of depth 100,000 not taken from kept the last
+5000 of 50,000 samples, measured); the memory is that of the samples actually queued. What the recorder
+still misses, the runner finds (``dct_scenarios.recording.completeness``).
+
 ``/diagnostics`` and ``/dct/tcu/status`` (:data:`DIAGNOSTICS_QOS`, :data:`STATUS_QOS`): RELIABLE,
 VOLATILE, KEEP_LAST 100 -- low rate, but events come in bursts (a rejected input, a watchdog
 trip and a heartbeat in one step) and none should be dropped.
@@ -30,6 +38,7 @@ trip and a heartbeat in one step) and none should be dropped.
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 LOCKSTEP_DEPTH = 1000
+RECORDER_DEPTH = 5000
 DIAGNOSTICS_DEPTH = 100
 
 
@@ -74,3 +83,13 @@ def qos_for(topic):
         return table[topic]
     except KeyError:
         raise KeyError(f'{topic!r} is not a topic of the testbench; known: {sorted(table)}') from None
+
+
+def recorder_qos_for(topic):
+    """The profile a recorder reads ``topic`` with: :func:`qos_for`, with a history of :data:`RECORDER_DEPTH`
+    where that is :data:`LOCKSTEP_DEPTH` (the lockstep topics, ``/clock``, the fault layer's lockstep topics)."""
+    profile = qos_for(topic)
+    if profile.depth != LOCKSTEP_DEPTH:
+        return profile
+    return QoSProfile(history=profile.history, depth=RECORDER_DEPTH, reliability=profile.reliability,
+                      durability=profile.durability)

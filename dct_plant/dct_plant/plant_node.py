@@ -243,6 +243,7 @@ class PlantNode(Node):
 
         # Lockstep supervision.
         self._published_wall = None
+        self.published_ns = 0              # the stamp of the last step published (/clock and state)
         self._last_resend_wall = None
         self._long_wait_warned = False
         self._peers_wait_logged = False
@@ -455,6 +456,7 @@ class PlantNode(Node):
         self._state_bytes = conv.STATE_WRITER.encode(ns, *arrays)
         self.clock_pub.publish(self._clock_bytes)
         self.state_pub.publish(self._state_bytes)
+        self.published_ns = ns
         self._published_wall = time.monotonic()
         if self._long_wait_warned:
             self._clear_long_wait()

@@ -94,6 +94,16 @@ def test_qos_profiles_are_explicit_reliable_volatile_keep_last():
     assert qos.DIAGNOSTICS_QOS.depth == qos.DIAGNOSTICS_DEPTH
 
 
+def test_a_recorder_reads_the_lockstep_topics_with_a_deeper_history_and_the_rest_as_the_contract():
+    for topic in (*topics.TOPIC_TYPES, *topics.FAULT_TOPIC_TYPES):
+        contract, recorder = qos.qos_for(topic), qos.recorder_qos_for(topic)
+        deeper = topic in topics.LOCKSTEP_TOPICS or contract.depth == qos.LOCKSTEP_DEPTH
+        assert recorder.depth == (qos.RECORDER_DEPTH if deeper else contract.depth), topic
+        assert (recorder.reliability, recorder.durability, recorder.history) == \
+            (contract.reliability, contract.durability, contract.history), topic
+    assert qos.RECORDER_DEPTH > qos.LOCKSTEP_DEPTH
+
+
 # ------------------------------------------------------------------------- plant state
 def test_plant_state_round_trip_is_exact(driven_states):
     states = driven_states

@@ -155,6 +155,40 @@ def test_a_stalled_lockstep_is_reported(ros_context, short_drive, tmp_path):
     assert counts.get(topics.PLANT_STATE, 0) >= 1 and counts.get(topics.TCU_COMMAND, 0) == 0
 
 
+@pytest.mark.parametrize('topic, stamp_s', [(topics.PLANT_STATE, 0.30), (topics.TCU_COMMAND, 0.55)])
+def test_a_message_the_recorder_loses_fails_the_run_and_marks_the_recording(ros_context, short_drive, tmp_path,
+                                                                          topic, stamp_s):
+    """What a flood can do to a recorder that falls behind: DDS drops one of the loop's own messages from
+    its reader's history. The lockstep goes on; the run must not end as if the recording were whole."""
+    import warnings
+
+    from dct_msgs_py import cdr
+    from dct_scenarios.recording.reader import DamagedRecordingWarning, read_recording
+
+    lost_ns = round(stamp_s * 1e9)
+
+    def drop_one(nodes):
+        for subscription in nodes['recorder'].subscriptions:
+            if subscription.topic_name == topic:
+                record = subscription.callback
+                subscription.callback = lambda data: None if cdr.stamp_ns(data) == lost_ns else record(data)
+
+    out = tmp_path / 'lossy.mcap'
+    out.write_bytes(b'an earlier recording')
+    with pytest.raises(RunError, match=rf'recorder lost messages the loop used: {topic} 1 \(t = {stamp_s:.3f} s\).*'
+                                       r'kept as .*lossy\.mcap\.partial \(marked incomplete\)'):
+        run_scenario(short_drive, out, tcu_factory=StandInTcu, context=ros_context, observe=drop_one)
+    assert out.read_bytes() == b'an earlier recording'              # the target untouched
+    partial = out.with_name(out.name + '.partial')
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter('always')
+        recording = read_recording(partial)
+    assert not recording.integrity.ok and any(issubclass(w.category, DamagedRecordingWarning) for w in caught)
+    assert recording.integrity.sim_time_ranges == [[stamp_s, stamp_s]]
+    assert f'recorder lost messages the run used ({topic} 1)' in recording.integrity.summary()
+    assert recording.integrity.as_dict()['ok'] is False
+
+
 @pytest.mark.parametrize('how', ['SIGINT', 'KeyboardInterrupt'])
 def test_ctrl_c_ends_the_run_with_a_finished_recording(ros_context, write_scenario, tmp_path, how):
     import os

@@ -3,12 +3,13 @@
 """The cost of a flood on a closed-loop run, and the proof that it changed nothing the run did.
 
     python -m dct_scenarios.bench.flood_bench [--scenario wltc_class3b] [--end-time 300]
-        [--rate 20000] [--duration 10] [--repeats 1]
+        [--rate 20000] [--duration 10] [--repeats 1] [--topics T1,T2,...]
 
 Runs the scenario (end time capped at ``--end-time``) closed loop with its recording, without and with
 a flood (:mod:`.flood`, a process of its own, ``--rate`` malformed or mis-stamped messages per second on
-each of ``/dct/plant/state``, ``/dct/driver/pedals`` and ``/dct/tcu/command`` for ``--duration`` s of
-wall time from the loop's first ``/clock``), alternating ``--repeats`` times, and prints:
+each of ``/dct/plant/state``, ``/dct/driver/pedals`` and ``/dct/tcu/command`` -- or only on the
+``--topics`` given -- for ``--duration`` s of wall time from the loop's first ``/clock``), alternating
+``--repeats`` times, and prints:
 
 * the wall time of each run, the medians side by side and their ratio (the flood's cost);
 * the flood rate held per topic and the messages sent, by kind;
@@ -38,6 +39,7 @@ from pathlib import Path
 from dct_msgs_py import conversions as conv
 from dct_msgs_py import rows, topics
 
+from ..loop.runner import RunError
 from .flood import FLOOD_NODE, FLOOD_PEER_NODE, FLOOD_TOPICS, READY_LINE, own_messages
 
 READY_TIMEOUT_S = 60.0
@@ -137,11 +139,16 @@ def flood_result(process, timeout_s: float = 60.0) -> dict:
 
 
 def run_once(scenario: str, end_time_s: float, output: Path, context_factory, flood=None):
-    """One recorded run; ``flood`` (rate, duration, env): with a flood process. (wall s, flood figures)."""
+    """One recorded run; ``flood`` (rate, duration, env[, topics]): with a flood process. (wall s, flood
+    figures)."""
     from ..loop.runner import run_scenario
 
     context = context_factory()
-    process, probe = start_flood(*flood[:2], end_time_s, flood[2], context=context) if flood else (None, None)
+    if flood:
+        rate, duration_s, env, *chosen = flood
+        process, probe = start_flood(rate, duration_s, end_time_s, env, *chosen, context=context)
+    else:
+        process, probe = None, None
     try:
         started = time.monotonic()
         summary = run_scenario(scenario, output, context=context, plant_overrides={'end_time_s': end_time_s},
@@ -175,7 +182,14 @@ def main(argv=None) -> int:
     parser.add_argument('--rate', type=float, default=20000.0, help='flood messages per second per topic')
     parser.add_argument('--duration', type=float, default=10.0, help='wall seconds of flood')
     parser.add_argument('--repeats', type=int, default=1)
+    parser.add_argument('--topics', default=','.join(FLOOD_TOPICS),
+                        help='comma-separated topics to flood (default: all three)')
     args = parser.parse_args(argv)
+    flood_topics = tuple(t for t in args.topics.split(',') if t)
+    if not flood_topics or any(t not in FLOOD_TOPICS for t in flood_topics):
+        print(f'{parser.prog}: --topics: {args.topics[:200]!r}: each must be one of {", ".join(FLOOD_TOPICS)}',
+              file=sys.stderr)
+        return 2
     for name, value in (('--end-time', args.end_time), ('--rate', args.rate), ('--duration', args.duration)):
         if not (math.isfinite(value) and value > 0):
             print(f'{parser.prog}: {name}: {value!r} is not a positive number', file=sys.stderr)
@@ -195,8 +209,13 @@ def main(argv=None) -> int:
             print(f'run {repeat + 1} without flood: {summary.steps} steps in {wall:.2f} s '
                   f'({summary.real_time_factor:.1f}x real time)', flush=True)
             flood_path = Path(folder) / f'flood_{repeat}.mcap'
-            summary, wall, result = run_once(args.scenario, args.end_time, flood_path, localhost_context,
-                                             (args.rate, args.duration, env))
+            try:
+                summary, wall, result = run_once(args.scenario, args.end_time, flood_path, localhost_context,
+                                                 (args.rate, args.duration, env, flood_topics))
+            except RunError as error:            # e.g. the recorder lost one of the loop's own messages
+                print(f'run {repeat + 1} with flood:    FAILED: {error}', flush=True)
+                identical = False
+                continue
             walls['flood'].append(wall)
             print(f'run {repeat + 1} with flood:    {summary.steps} steps in {wall:.2f} s '
                   f'({summary.real_time_factor:.1f}x real time)', flush=True)
@@ -206,7 +225,7 @@ def main(argv=None) -> int:
                 continue
             print(f'  flood held {result["rate_per_topic_held"]:.0f} msg/s per topic (target {args.rate:.0f}) '
                   f'for {result["wall_s"]:.2f} s: {result["sent_per_topic"]} per topic, '
-                  f'{3 * result["sent_per_topic"]} in all; kinds {result["kinds"][topics.PEDALS]}')
+                  f'{len(flood_topics) * result["sent_per_topic"]} in all; kinds {result["kinds"][flood_topics[0]]}')
             if wall < result['wall_s']:
                 print(f'  note: the run ended before the flood did ({wall:.2f} s < {result["wall_s"]:.2f} s): '
                       'give a longer --end-time for a flood over the whole run')
@@ -219,9 +238,10 @@ def main(argv=None) -> int:
                   + ', '.join(f'{t} {"yes" if ok else "NO"} ({len(flooded[t])})' for t, ok in same.items()))
             for node, values in refusal_counts(flood_path).items():
                 print(f'  {node} refused: ' + (', '.join(f'{k} {v}' for k, v in values.items()) or 'none'))
-    quiet_median, flood_median = statistics.median(walls['quiet']), statistics.median(walls['flood'])
-    print(f'wall time, median of {args.repeats}: without flood {quiet_median:.2f} s, with flood '
-          f'{flood_median:.2f} s, ratio {flood_median / quiet_median:.2f}')
+    if walls['flood']:
+        quiet_median, flood_median = statistics.median(walls['quiet']), statistics.median(walls['flood'])
+        print(f'wall time, median of {len(walls["flood"])}: without flood {quiet_median:.2f} s, with flood '
+              f'{flood_median:.2f} s, ratio {flood_median / quiet_median:.2f}')
     print('every flooded run identical: ' + ('yes' if identical else 'NO'))
     return 0 if identical else 1
 

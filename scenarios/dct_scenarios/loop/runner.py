@@ -59,6 +59,7 @@ from dct_msgs_py import topics
 from dct_msgs_py.node_support import InterruptFlag
 
 from dct_scenarios.loop.preflight import check_run
+from dct_scenarios.recording import completeness
 from dct_scenarios.scenario.loader import KMH_PER_MPS, Scenario, ScenarioError, load_scenario
 
 from .run_inputs import INPUTS_METADATA, InputError
@@ -357,6 +358,7 @@ def _run(scenario, output, factory, tcu_wanted, context, progress, compression, 
         nodes.append(plant)
         if injection is not None:
             plant.before_step = injection.plant_hook
+        ledgers = _step_ledgers(recorder, plant)
         tcu_name = EXTERNAL_TCU if external_tcu else _factory_name(factory)
         if recorder is not None:
             recorder.add_metadata(RUN_METADATA, {
@@ -397,6 +399,10 @@ def _run(scenario, output, factory, tcu_wanted, context, progress, compression, 
         messages = {}
         failure = _failure(tcu)
         finished = failure is None and not interrupted
+        lost = _recording_losses(ledgers, plant) if finished else {}
+        if lost:
+            recorder.add_metadata(completeness.LOSSES_METADATA, completeness.losses_metadata(lost, plant.period_ns))
+            finished = False
         recorded = output
         if recorder is not None:
             # Only a run that reached its end replaces the target; a failed or interrupted run's recording is
@@ -418,6 +424,9 @@ def _run(scenario, output, factory, tcu_wanted, context, progress, compression, 
         if failure is not None:
             kept = f'; what was recorded: {recorder.recorder.partial}' if recorder is not None else ''
             raise TcuFailedError(f'the TCU failed at t = {summary.sim_time_s:.3f} s: {failure}{kept}')
+        if lost:
+            raise RunError(f'{completeness.describe(lost, plant.period_ns)}; the recording is kept as '
+                           f'{recorder.recorder.partial} (marked incomplete)')
         return summary
     except BaseException as error:
         if recorder is not None:               # the target stays as it was; what was recorded, as .partial
@@ -440,6 +449,29 @@ def _run(scenario, output, factory, tcu_wanted, context, progress, compression, 
             context.try_shutdown()
         # The level is the process-wide default, which outlives the context.
         rclpy.logging.set_logger_level('', default_log_level)
+
+
+def _step_ledgers(recorder, plant) -> dict:
+    """The recorder's step ledgers of the lockstep topics (:mod:`..recording.completeness`), one bit per step
+    up to the plant's end time; none without a recorder or an end time."""
+    if recorder is None or not plant.end_time_s > 0.0:
+        return {}
+    last_step = round(plant.end_time_s * 1e9) // plant.period_ns + 1
+    ledgers = {topic: completeness.StepLedger(plant.period_ns, last_step) for topic in topics.LOCKSTEP_TOPICS}
+    recorder.keep_step_ledgers(ledgers)
+    return ledgers
+
+
+def _recording_losses(ledgers, plant) -> dict:
+    """The steps of the loop's own lockstep messages that the recording lacks (``{}``: none)."""
+    if not ledgers:
+        return {}
+    lockstep = plant.mode == 'lockstep'
+    last = min(plant.published_ns // plant.period_ns, next(iter(ledgers.values())).last_step)
+    wanted = completeness.expected_steps(topics.CLOCK, topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND, last,
+                                         lockstep and 'pedals' in plant.lockstep_inputs,
+                                         lockstep and 'command' in plant.lockstep_inputs)
+    return completeness.losses(ledgers, wanted)
 
 
 class Waker:

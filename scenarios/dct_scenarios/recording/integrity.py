@@ -50,6 +50,8 @@ from pathlib import Path
 import numpy as np
 from zlib_ng.zlib_ng import crc32
 
+from . import completeness
+
 MAGIC = b'\x89MCAP0\r\n'
 OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06
 OP_MESSAGE_INDEX, OP_CHUNK_INDEX, OP_ATTACHMENT, OP_ATTACHMENT_INDEX = 0x07, 0x08, 0x09, 0x0A
@@ -135,6 +137,7 @@ class Integrity:
     chunks_unverified: int = 0                     # of those, chunks without a CRC (0 in the file)
     data_section_crc: str = 'absent'               # 'matched', 'mismatch', 'absent' (0 or no DataEnd)
     cut: str = 'no DataEnd record'                 # how a truncated file ends
+    lost_sim_time_ranges: list = field(default_factory=list)   # [[from_s, to_s]] the recorder lost (completeness)
 
     @property
     def ok(self) -> bool:
@@ -156,8 +159,10 @@ class Integrity:
 
     @property
     def sim_time_ranges(self) -> list:
+        """[[start_s, end_s]] of simulated time lost: the gaps of the damaged regions, then the steps the
+        recorder lost (a :mod:`.completeness` record)."""
         return [[r.sim_start_s, r.sim_end_s] for r in self.damaged
-                if r.sim_start_s is not None or r.sim_end_s is not None]
+                if r.sim_start_s is not None or r.sim_end_s is not None] + self.lost_sim_time_ranges
 
     def as_dict(self) -> dict:
         """The ``"integrity"`` field of a ``--json`` output."""
@@ -461,6 +466,20 @@ class Walk:
                 self.open_gap.log_end_ns = start
             self.open_gap = None
 
+    def note_losses(self, payload):
+        """A metadata record of the recorder's losses (:mod:`.completeness`): the file is complete as a file,
+        but the run's recording is not -- a problem of the file, with the simulated times lost."""
+        from mcap.records import Metadata
+
+        try:
+            record = read_record(Metadata, payload)
+        except ValueError:
+            return                                          # the consumer reports the record as damaged
+        if record.name == completeness.LOSSES_METADATA:
+            line, ranges = completeness.read_losses_metadata(record.metadata)
+            self.integrity.problems.append(line)
+            self.integrity.lost_sim_time_ranges += ranges
+
     def skip_to_next(self, at, limit, reason):
         """Lose the bytes from ``at`` to the next chunk (or the end); the offset to go on from."""
         following = _resync(self.view, at + 1, limit, self.summary)
@@ -515,6 +534,8 @@ class Walk:
                                                   'match its contents')
                 continue
             elif opcode in _DATA_SECTION_OPCODES or (opcode == OP_HEADER and at == len(MAGIC)):
+                if opcode == OP_METADATA:
+                    self.note_losses(view[at + 9:following])
                 if opcode != OP_MESSAGE_INDEX:
                     try:
                         yield opcode, view[at + 9:following], None, None, at

@@ -8,10 +8,13 @@ writes the file. Nothing is deserialized, and the lockstep never waits for the d
 hands a partial batch over to the writer process every ``IDLE_SEND_PERIOD_S``, so that when messages stop
 coming (a paused or finished lockstep, a quiet topic) they still reach the file soon.
 
-Each subscription uses the contract's QoS for its topic (RELIABLE, KEEP_LAST 1000 for the lockstep
-topics): the recorder is not part of the barrier and may fall behind by up to the depth without losing
-a message. A topic's channel is registered when its first message arrives, with the QoS profiles its
-publishers offer (read from the graph, as rosbag2 does); a topic that saw no message is registered when
+Each subscription uses the contract's QoS for its topic with a deeper history for the lockstep topics
+(:func:`dct_msgs_py.qos.recorder_qos_for`: RELIABLE, KEEP_LAST 5000): the recorder is not part of the
+barrier and may fall behind by up to the depth without losing a message; beyond it (a flood on a
+lockstep topic) DDS drops the oldest unread sample, and the runner's step ledgers (:mod:`.completeness`,
+:meth:`RecorderNode.keep_step_ledgers`) find any of the loop's own messages lost that way. A topic's
+channel is registered when its first message arrives, with the QoS profiles its publishers offer (read
+from the graph, as rosbag2 does); a topic that saw no message is registered when
 the file is closed, so every topic is in the file.
 
 Log time is the receive time (system clock, ns, made strictly increasing so that it orders the
@@ -64,14 +67,17 @@ class RecorderConfigurationError(ValueError):
 class _Tap:
     """The callback of one topic: receive time, lazy channel registration, hand-over to the writer."""
 
-    __slots__ = ('node', 'topic', 'type_name', 'channel', 'received')
+    __slots__ = ('node', 'topic', 'type_name', 'channel', 'received', 'ledger')
 
     def __init__(self, node, topic, type_name):
         self.node, self.topic, self.type_name = node, topic, type_name
         self.channel = None
         self.received = 0
+        self.ledger = None          # a completeness.StepLedger, when the runner checks this topic
 
     def __call__(self, data):
+        if self.ledger is not None:
+            self.ledger.mark(data)
         node = self.node
         now = time.time_ns()
         if now <= node.last_log_time_ns:
@@ -120,9 +126,15 @@ class RecorderNode(Node):
         for topic in wanted:
             tap = _Tap(self, topic, topics.type_name(topic))
             self._taps[topic] = tap
-            self.create_subscription(topics.message_type(topic), topic, tap, qos.qos_for(topic), raw=True)
+            self.create_subscription(topics.message_type(topic), topic, tap, qos.recorder_qos_for(topic), raw=True)
         self.create_timer(IDLE_SEND_PERIOD_S, self.recorder.send_pending, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'recording {", ".join(wanted)} to {self.output} ({compression})')
+
+    def keep_step_ledgers(self, ledgers: dict) -> None:
+        """Mark each recorded message of ``ledgers``' topics in its :class:`~.completeness.StepLedger` (the
+        runner's check that the recording holds every lockstep message the loop used)."""
+        for topic, ledger in ledgers.items():
+            self._taps[topic].ledger = ledger
 
     @property
     def received(self) -> dict:
