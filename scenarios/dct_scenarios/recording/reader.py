@@ -147,16 +147,16 @@ class _Columns:
         self.stamps = np.empty(capacity, dtype=np.int64)
         self.n = 0
 
-    def append(self, stamps, block):
-        m = len(stamps)
-        need = self.n + m
+    def reserve(self, m):
+        """The next ``m`` rows and their stamps (views, to be filled by the caller): decoded in place, not
+        decoded and then copied."""
+        start, need = self.n, self.n + m
         if need > len(self.stamps):
             capacity = max(need, 2 * len(self.stamps))
             self.data.resize((capacity, self.data.shape[1]), refcheck=False)
             self.stamps.resize(capacity, refcheck=False)
-        self.data[self.n:need] = block
-        self.stamps[self.n:need] = stamps
         self.n = need
+        return self.data[start:need], self.stamps[start:need]
 
     def finish(self):
         self.data.resize((self.n, self.data.shape[1]), refcheck=False)
@@ -227,7 +227,7 @@ class _JointStateLayout:
             raise RecordingError(f'{topic}: the JointState lacks the rows {", ".join(rows_missing)} '
                                  f'(it has {len(names)} rows: {", ".join(names[:8])}{" ..." if len(names) > 8 else ""})')
         self.offsets = []
-        self.slots = [(starts[s], counts[s], []) for s in range(3)]   # per slot: start, count, [(j, i)]
+        pairs = [[] for _slot in range(3)]               # per slot: [(wanted column j, value index i)]
         for j, column in enumerate(wanted):
             row, slot = column.split('.')
             s, i = _SLOT_OF[slot], index[row]
@@ -235,22 +235,20 @@ class _JointStateLayout:
                 raise RecordingError(f'{topic}: row {row!r} has no {slot} value ({counts[s]} {slot} values '
                                      f'for {len(names)} names)')
             self.offsets.append(starts[s] + 8 * i)
-            self.slots[s][2].append((j, i))
+            pairs[s].append((j, i))
+        # per slot with wanted values: its bytes, and where its values go (slices where they are evenly spaced)
+        self.slots = [(starts[s], starts[s] + 8 * counts[s], _index_of(js), _index_of(idx))
+                      for s in range(3) if pairs[s] for js, idx in [zip(*pairs[s])]]
         self.length = len(data)
         self.layout_bytes = _LayoutBytes(data, _significant(padding, self.check_end), order)
         self.dtype = np.dtype(order + 'f8')
         self.order = order
 
-    def decode(self, arr):
-        """(n, length) uint8 -> (n, wanted) float64."""
-        n = arr.shape[0]
-        out = np.empty((n, len(self.offsets)))
-        for start, count, pairs in self.slots:
-            if pairs:
-                block = np.ascontiguousarray(arr[:, start:start + 8 * count]).view(self.dtype)
-                js, idx = zip(*pairs)
-                out[:, list(js)] = block[:, list(idx)]
-        return out
+    def decode(self, arr, out):
+        """(n, length) uint8 -> ``out``, (n, wanted) float64. The values are viewed in place: each row's
+        slot is contiguous, so its bytes read as float64 without a copy."""
+        for start, end, columns, values in self.slots:
+            out[:, columns] = arr[:, start:end].view(self.dtype)[:, values]
 
 
 class _JoyLayout:
@@ -276,11 +274,21 @@ class _JoyLayout:
         self.f4, self.i4 = np.dtype(order + 'f4'), np.dtype(order + 'i4')
         self.order = order
 
-    def decode(self, arr):
+    def decode(self, arr, out):
+        """(n, length) uint8 -> ``out``, (n, axes + buttons) float64."""
         na, nb = len(rows.PEDAL_AXES), len(rows.PEDAL_BUTTONS)
-        axes = np.ascontiguousarray(arr[:, self.axes_at:self.axes_at + 4 * na]).view(self.f4)
-        buttons = np.ascontiguousarray(arr[:, self.buttons_at:self.buttons_at + 4 * nb]).view(self.i4)
-        return np.hstack([axes.astype(np.float64), buttons.astype(np.float64)])
+        out[:, :na] = arr[:, self.axes_at:self.axes_at + 4 * na].view(self.f4)
+        out[:, na:] = arr[:, self.buttons_at:self.buttons_at + 4 * nb].view(self.i4)
+
+
+def _index_of(positions):
+    """A slice for evenly spaced increasing positions (numpy copies by a slice faster than by a list), else
+    the list."""
+    positions = list(positions)
+    step = positions[1] - positions[0] if len(positions) > 1 else 1
+    if step > 0 and positions == list(range(positions[0], positions[-1] + 1, step)):
+        return slice(positions[0], positions[-1] + 1, step)
+    return positions
 
 
 def _significant(padding, end):
@@ -373,7 +381,9 @@ class _Batcher:
         if not layout.layout_bytes.matches(block).all():
             return False
         self.count += len(block)
-        self.columns.append(_stamps(block, layout.order), layout.decode(block))
+        rows, stamps = self.columns.reserve(len(block))
+        stamps[:] = _stamps(block, layout.order)
+        layout.decode(block, rows)
         return True
 
     def _one_by_one(self, messages):
@@ -384,7 +394,9 @@ class _Batcher:
             if not _same_layout(layout, data):
                 layout = self.layout = self.make_layout(data)
             arr = np.frombuffer(data, dtype=np.uint8).reshape(1, len(data))
-            self.columns.append(_stamps(arr, layout.order), layout.decode(arr))
+            rows, stamps = self.columns.reserve(1)
+            stamps[:] = _stamps(arr, layout.order)
+            layout.decode(arr, rows)
 
 
 def _indexed_messages(body, index):
