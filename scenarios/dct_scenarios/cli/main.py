@@ -623,12 +623,24 @@ def _version():
     return metadata.version('dct_scenarios')
 
 
+class _VersionAction(argparse.Action):
+    """``--version``, looked up only when asked for: importing ``importlib.metadata`` and reading the
+    distribution cost about 45 ms at the start of every command."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f'dct-sim {_version()}')
+        parser.exit(0)
+
+
 def build_parser():
     parser = _OneLineErrors(
         prog='dct-sim',
         description='DCT software-in-the-loop testbench: run the simulated vehicle and '
                     'scenarios in one process (DDS discovery off by default).')
-    parser.add_argument('--version', action='version', version=f'dct-sim {_version()}',
+    parser.add_argument('--version', action=_VersionAction,
                         help="print the testbench's version (the packages' package.xml) and exit")
     sub = parser.add_subparsers(dest='command', metavar='COMMAND')
     sub.required = True
