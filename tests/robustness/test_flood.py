@@ -28,10 +28,16 @@ def _run(tmp_path, scenario, name, end_time_s, flood=None):
     return summary, output, result
 
 
-def _check(tmp_path, scenario, end_time_s, duration_s):
+# Who refuses a flooded input: the nodes that read it, by the prefix of their refusal counts.
+REFUSERS = {topics.PLANT_STATE: [('dct_tcu', 'refused_state_')],
+            topics.PEDALS: [('dct_plant', 'refused_pedals_'), ('dct_tcu', 'refused_pedals_')],
+            topics.TCU_COMMAND: [('dct_plant', 'refused_command_')]}
+
+
+def _check(tmp_path, scenario, end_time_s, duration_s, flood_topics=FLOOD_TOPICS):
     quiet_summary, quiet_path, _ = _run(tmp_path, scenario, 'quiet', end_time_s)
     summary, flood_path, result = _run(tmp_path, scenario, 'flood', end_time_s,
-                                       (RATE, duration_s, harness.multiprocess_env()))
+                                       (RATE, duration_s, harness.multiprocess_env(), flood_topics))
     assert 'error' not in result, result
     # The lockstep went on to the end time, not stalled.
     assert summary.steps == quiet_summary.steps == round(end_time_s * 100) and not summary.interrupted
@@ -43,10 +49,9 @@ def _check(tmp_path, scenario, end_time_s, duration_s):
     # The flood really ran during the run, of every kind, and the nodes refused its messages.
     assert result['sent_per_topic'] >= len(KINDS)
     assert all(count > 0 for kinds in result['kinds'].values() for count in kinds.values())
-    assert all(counts[topic] > len(quiet[topic]) for topic in FLOOD_TOPICS)
+    assert all(counts[topic] > len(quiet[topic]) for topic in flood_topics)
     refused = flood_bench.refusal_counts(flood_path)
-    for node, prefix in (('dct_plant', 'refused_pedals_'), ('dct_plant', 'refused_command_'),
-                         ('dct_tcu', 'refused_state_'), ('dct_tcu', 'refused_pedals_')):
+    for node, prefix in (pair for topic in flood_topics for pair in REFUSERS[topic]):
         assert sum(n for key, n in refused[node].items() if key.startswith(prefix)) > 0, (node, prefix, refused)
     return summary, result
 
@@ -60,3 +65,13 @@ def test_a_ten_second_flood_neither_stalls_nor_changes_the_run(tmp_path):
     summary, result = _check(tmp_path, 'wltc_class3b', end_time_s=600.0, duration_s=10.0)
     # The whole flood fell inside the run (it starts with the run's first /clock).
     assert result['wall_s'] >= 10.0 and summary.wall_time_s >= result['wall_s']
+
+
+@pytest.mark.slow
+def test_a_ten_second_flood_on_the_state_alone_loses_nothing(tmp_path):
+    """The state alone, 14,000-17,600 stray messages a second on this machine: once, before the recorder read
+    the lockstep topics with a deeper history, its reader was overrun and the recording lost one of the
+    loop's states (the run fails on that now: the step ledger, recording.completeness)."""
+    summary, result = _check(tmp_path, 'wltc_class3b', end_time_s=300.0, duration_s=10.0,
+                             flood_topics=(topics.PLANT_STATE,))
+    assert set(result['kinds']) == {topics.PLANT_STATE} and summary.wall_time_s >= result['wall_s']
