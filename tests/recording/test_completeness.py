@@ -32,6 +32,26 @@ def test_a_ledger_marks_the_steps_of_stamps_on_the_grid_within_the_run():
     assert seen == [1, 2, 3, 7, 50, 60, 100]
 
 
+def test_the_lockstep_ledgers_count_only_messages_of_the_step_the_clock_is_at():
+    ledgers = completeness.lockstep_ledgers(topics.CLOCK, (topics.PLANT_STATE, topics.PEDALS), PERIOD, 100)
+    clock, state, pedals = (ledgers[t] for t in (topics.CLOCK, topics.PLANT_STATE, topics.PEDALS))
+    for k in range(1, 41):
+        clock.mark(cdr.clock_bytes(k * PERIOD))
+        if k != 20:                                  # the recorder lost state(0.20 s)
+            state.mark(_stamped(k * PERIOD))
+        pedals.mark(_stamped((k + 3) * PERIOD))      # a stray one stamped ahead of the loop
+        pedals.mark(_stamped(k * PERIOD))
+        state.mark(_stamped(max(k - 5, 1) * PERIOD))  # a stray "stale" one: behind the loop
+    assert state.missing(1, 40) == [(20, 20)]         # the stale copy of 0.20 s did not hide the loss
+    assert pedals.missing(1, 40) == []
+    assert not pedals.has(43) and pedals.newest == 40
+    # the first state may come before the first /clock (the executor's order at its start), no later one
+    fresh = completeness.lockstep_ledgers(topics.CLOCK, (topics.PLANT_STATE,), PERIOD, 10)
+    fresh[topics.PLANT_STATE].mark(_stamped(PERIOD))
+    fresh[topics.PLANT_STATE].mark(_stamped(2 * PERIOD))
+    assert fresh[topics.PLANT_STATE].missing(1, 2) == [(2, 2)]
+
+
 def test_missing_gives_the_runs_of_steps_not_seen():
     ledger = StepLedger(PERIOD, 1000)
     present = set(range(1, 1001)) - {1, 2, 17, 40, 41, 42, 999, 1000} - set(range(100, 300))

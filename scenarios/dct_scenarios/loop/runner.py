@@ -457,7 +457,8 @@ def _step_ledgers(recorder, plant) -> dict:
     if recorder is None or not plant.end_time_s > 0.0:
         return {}
     last_step = round(plant.end_time_s * 1e9) // plant.period_ns + 1
-    ledgers = {topic: completeness.StepLedger(plant.period_ns, last_step) for topic in topics.LOCKSTEP_TOPICS}
+    ledgers = completeness.lockstep_ledgers(topics.CLOCK, (topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND),
+                                            plant.period_ns, last_step)
     recorder.keep_step_ledgers(ledgers)
     return ledgers
 

@@ -19,9 +19,11 @@ recording: the run fails (exit 1), the recording is kept as ``NAME.partial`` wit
 :data:`LOSSES_METADATA` naming the topics, counts and simulated-time ranges, and every reader of the
 file reports it as not intact (:class:`~dct_scenarios.recording.integrity.Integrity`).
 
-What a stamp cannot tell: a message stamped with the very step whose message was lost, sent by someone
-else, fills the bit (the flood never sends those stamps; keeping strangers off the topics is a job for
-DDS security). Plain Python, no rclpy.
+The state, pedals and command ledgers mark a message only when it is stamped with the step of the newest
+``/clock`` recorded (:class:`StepLedger`), so a stray message stamped with an earlier or a later step
+cannot stand in for a lost one. What a stamp cannot tell: a stranger's message stamped with the very step
+the loop is at fills the bit (the flood never sends those stamps; keeping strangers off the topics is a
+job for DDS security). Plain Python, no rclpy.
 """
 
 from __future__ import annotations
@@ -41,15 +43,25 @@ class StepLedger:
     :meth:`mark` takes a serialized message whose first field is a ``builtin_interfaces/Time`` (a header
     stamp, a ``/clock`` value): a stamp on the step grid within the run marks its step; anything else
     (off the grid, beyond the end, no readable stamp) marks nothing. Memory: ``last_step / 8`` bytes.
+
+    A ledger given the ``/clock`` topic's ledger as ``clock`` marks only the step the loop is at -- the
+    newest ``/clock`` recorded -- or the one after it. The loop's own state, pedals and command of step k
+    reach the recorder before ``/clock(t_k+1)`` (the plant publishes the next clock only once both answers
+    are in, and the executor takes the events in the order they came), and after ``/clock(t_k)`` except at
+    the very first step, whose messages the executor may take in the order of its subscriptions (seen:
+    state(t_1) recorded before /clock(t_1)). A stray message stamped with an earlier step (a flood's
+    "stale" kind) or more than one step later therefore cannot fill the bit of a message the recorder lost.
     """
 
-    __slots__ = ('period_ns', 'last_step', '_bits')
+    __slots__ = ('period_ns', 'last_step', 'newest', 'clock', '_bits')
 
-    def __init__(self, period_ns: int, last_step: int):
+    def __init__(self, period_ns: int, last_step: int, clock: StepLedger | None = None):
         if period_ns <= 0 or last_step < 0:
             raise ValueError(f'StepLedger: period_ns {period_ns!r} and last_step {last_step!r} must be positive')
         self.period_ns = period_ns
         self.last_step = last_step
+        self.clock = clock
+        self.newest = 0                  # the newest step marked
         self._bits = bytearray(last_step // 8 + 1)
 
     def mark(self, data) -> None:
@@ -60,8 +72,13 @@ class StepLedger:
             return
         sec, nanosec = unpack.unpack_from(data, 4)
         step, off_grid = divmod(sec * _NS_PER_S + nanosec, self.period_ns)
-        if not off_grid and 0 < step <= self.last_step:
-            self._bits[step >> 3] |= 1 << (step & 7)
+        if off_grid or not 0 < step <= self.last_step:
+            return
+        if self.clock is not None and not 0 <= step - self.clock.newest <= 1:
+            return                       # not the step the loop is at (or, before its /clock, about to be)
+        self._bits[step >> 3] |= 1 << (step & 7)
+        if step > self.newest:
+            self.newest = step
 
     def has(self, step: int) -> bool:
         return 0 < step <= self.last_step and bool(self._bits[step >> 3] & (1 << (step & 7)))
@@ -83,6 +100,12 @@ class StepLedger:
         if start is not None:
             runs.append((start, last))
         return runs
+
+
+def lockstep_ledgers(clock_topic, topics, period_ns: int, last_step: int) -> dict:
+    """``{topic: StepLedger}`` for ``/clock`` and ``topics``, the latter held to the clock's newest step."""
+    clock = StepLedger(period_ns, last_step)
+    return {clock_topic: clock, **{topic: StepLedger(period_ns, last_step, clock) for topic in topics}}
 
 
 def expected_steps(clock_topic, state_topic, pedals_topic, command_topic, last_published_step: int,
