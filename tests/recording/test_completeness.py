@@ -32,7 +32,7 @@ def test_a_ledger_marks_the_steps_of_stamps_on_the_grid_within_the_run():
     assert seen == [1, 2, 3, 7, 50, 60, 100]
 
 
-def test_the_lockstep_ledgers_count_only_messages_of_the_step_the_clock_is_at():
+def test_the_lockstep_ledgers_count_messages_in_their_topics_order_and_not_ahead_of_the_clock():
     ledgers = completeness.lockstep_ledgers(topics.CLOCK, (topics.PLANT_STATE, topics.PEDALS), PERIOD, 100)
     clock, state, pedals = (ledgers[t] for t in (topics.CLOCK, topics.PLANT_STATE, topics.PEDALS))
     for k in range(1, 41):
@@ -43,9 +43,14 @@ def test_the_lockstep_ledgers_count_only_messages_of_the_step_the_clock_is_at():
         pedals.mark(_stamped(k * PERIOD))
         state.mark(_stamped(max(k - 5, 1) * PERIOD))  # a stray "stale" one: behind the loop
     assert state.missing(1, 40) == [(20, 20)]         # the stale copy of 0.20 s did not hide the loss
-    assert pedals.missing(1, 40) == []
-    assert not pedals.has(43) and pedals.newest == 40
-    # the first state may come before the first /clock (the executor's order at its start), no later one
+    assert pedals.missing(1, 40) == [] and not pedals.has(43) and pedals.newest == 40
+    # a topic's messages may lag behind /clock (a reader held up by a flood): late is not refused
+    for k in range(41, 61):
+        clock.mark(cdr.clock_bytes(k * PERIOD))
+    for k in range(41, 61):
+        state.mark(_stamped(k * PERIOD))
+    assert state.missing(41, 60) == []
+    # the first state may come before the first /clock (the executor's order at its start)
     fresh = completeness.lockstep_ledgers(topics.CLOCK, (topics.PLANT_STATE,), PERIOD, 10)
     fresh[topics.PLANT_STATE].mark(_stamped(PERIOD))
     fresh[topics.PLANT_STATE].mark(_stamped(2 * PERIOD))

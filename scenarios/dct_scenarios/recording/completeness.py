@@ -19,11 +19,11 @@ recording: the run fails (exit 1), the recording is kept as ``NAME.partial`` wit
 :data:`LOSSES_METADATA` naming the topics, counts and simulated-time ranges, and every reader of the
 file reports it as not intact (:class:`~dct_scenarios.recording.integrity.Integrity`).
 
-The state, pedals and command ledgers mark a message only when it is stamped with the step of the newest
-``/clock`` recorded (:class:`StepLedger`), so a stray message stamped with an earlier or a later step
-cannot stand in for a lost one. What a stamp cannot tell: a stranger's message stamped with the very step
-the loop is at fills the bit (the flood never sends those stamps; keeping strangers off the topics is a
-job for DDS security). Plain Python, no rclpy.
+The state, pedals and command ledgers mark a message only in its topic's order of steps and not ahead
+of the newest ``/clock`` recorded (:class:`StepLedger`), so a stray message stamped behind or ahead of
+the loop cannot stand in for a lost one. What a stamp cannot tell: a stranger's message stamped with the
+very step the loop is at, recorded before the loop's own, fills the bit (the flood never sends those
+stamps; keeping strangers off the topics is a job for DDS security). Plain Python, no rclpy.
 """
 
 from __future__ import annotations
@@ -44,13 +44,17 @@ class StepLedger:
     stamp, a ``/clock`` value): a stamp on the step grid within the run marks its step; anything else
     (off the grid, beyond the end, no readable stamp) marks nothing. Memory: ``last_step / 8`` bytes.
 
-    A ledger given the ``/clock`` topic's ledger as ``clock`` marks only the step the loop is at -- the
-    newest ``/clock`` recorded -- or the one after it. The loop's own state, pedals and command of step k
-    reach the recorder before ``/clock(t_k+1)`` (the plant publishes the next clock only once both answers
-    are in, and the executor takes the events in the order they came), and after ``/clock(t_k)`` except at
-    the very first step, whose messages the executor may take in the order of its subscriptions (seen:
-    state(t_1) recorded before /clock(t_1)). A stray message stamped with an earlier step (a flood's
-    "stale" kind) or more than one step later therefore cannot fill the bit of a message the recorder lost.
+    A ledger given the ``/clock`` topic's ledger as ``clock`` marks a step only when it is newer than the
+    newest it marked and not beyond the step after the newest ``/clock`` recorded. The loop's own messages of
+    a topic reach the recorder in the order of their steps (one reader's history is first in, first out,
+    also when DDS drops its oldest samples), and none before the plant's ``/clock`` of the step before it.
+    A stray message stamped behind the loop -- a flood's "stale" kind, stamped from the newest ``/clock``
+    the flood saw, so after the loop's own message of that step and of the next were in the recorder's
+    history -- is older than the newest mark by then, and one stamped ahead of the loop is beyond the
+    clock: neither can fill the bit of a message the recorder lost. A re-sent message (the plant's state
+    sent again, its answers) marks nothing new, or fills the bit of the one lost, which it is a copy of.
+    The recorder's readers of the topics may lag behind its reader of ``/clock`` under a flood (seen): a
+    message is not refused for coming late, only for coming out of its topic's order.
     """
 
     __slots__ = ('period_ns', 'last_step', 'newest', 'clock', '_bits')
@@ -74,8 +78,8 @@ class StepLedger:
         step, off_grid = divmod(sec * _NS_PER_S + nanosec, self.period_ns)
         if off_grid or not 0 < step <= self.last_step:
             return
-        if self.clock is not None and not 0 <= step - self.clock.newest <= 1:
-            return                       # not the step the loop is at (or, before its /clock, about to be)
+        if self.clock is not None and not self.newest < step <= self.clock.newest + 1:
+            return                       # behind this topic's newest, or ahead of the loop's clock: not the loop's
         self._bits[step >> 3] |= 1 << (step & 7)
         if step > self.newest:
             self.newest = step
