@@ -468,7 +468,7 @@ def _recording_losses(ledgers, plant) -> dict:
     if not ledgers:
         return {}
     lockstep = plant.mode == 'lockstep'
-    last = min(plant.published_ns // plant.period_ns, next(iter(ledgers.values())).last_step)
+    last = min(plant.published_ns // plant.period_ns, ledgers[topics.CLOCK].last_step)
     wanted = completeness.expected_steps(topics.CLOCK, topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND, last,
                                          lockstep and 'pedals' in plant.lockstep_inputs,
                                          lockstep and 'command' in plant.lockstep_inputs)

@@ -226,7 +226,6 @@ class _JointStateLayout:
             rows_missing = sorted({c.split('.')[0] for c in missing})
             raise RecordingError(f'{topic}: the JointState lacks the rows {", ".join(rows_missing)} '
                                  f'(it has {len(names)} rows: {", ".join(names[:8])}{" ..." if len(names) > 8 else ""})')
-        self.offsets = []
         pairs = [[] for _slot in range(3)]               # per slot: [(wanted column j, value index i)]
         for j, column in enumerate(wanted):
             row, slot = column.split('.')
@@ -234,7 +233,6 @@ class _JointStateLayout:
             if i >= counts[s]:
                 raise RecordingError(f'{topic}: row {row!r} has no {slot} value ({counts[s]} {slot} values '
                                      f'for {len(names)} names)')
-            self.offsets.append(starts[s] + 8 * i)
             pairs[s].append((j, i))
         # per slot with wanted values: its bytes, and where its values go (slices where they are evenly spaced)
         self.slots = [(starts[s], starts[s] + 8 * counts[s], _index_of(js), _index_of(idx))
