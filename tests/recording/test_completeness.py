@@ -33,7 +33,7 @@ def test_a_ledger_marks_the_steps_of_stamps_on_the_grid_within_the_run():
 
 
 def test_the_lockstep_ledgers_count_messages_in_their_topics_order_and_not_ahead_of_the_clock():
-    ledgers = completeness.lockstep_ledgers(topics.CLOCK, (topics.PLANT_STATE, topics.PEDALS), PERIOD, 100)
+    ledgers = completeness.lockstep_ledgers(PERIOD, 100)
     clock, state, pedals = (ledgers[t] for t in (topics.CLOCK, topics.PLANT_STATE, topics.PEDALS))
     for k in range(1, 41):
         clock.mark(cdr.clock_bytes(k * PERIOD))
@@ -51,7 +51,7 @@ def test_the_lockstep_ledgers_count_messages_in_their_topics_order_and_not_ahead
         state.mark(_stamped(k * PERIOD))
     assert state.missing(41, 60) == []
     # the first state may come before the first /clock (the executor's order at its start)
-    fresh = completeness.lockstep_ledgers(topics.CLOCK, (topics.PLANT_STATE,), PERIOD, 10)
+    fresh = completeness.lockstep_ledgers(PERIOD, 10)
     fresh[topics.PLANT_STATE].mark(_stamped(PERIOD))
     fresh[topics.PLANT_STATE].mark(_stamped(2 * PERIOD))
     assert fresh[topics.PLANT_STATE].missing(1, 2) == [(2, 2)]
@@ -71,12 +71,10 @@ def test_missing_gives_the_runs_of_steps_not_seen():
 
 
 def test_expected_steps_follow_what_the_loop_did():
-    wanted = completeness.expected_steps(topics.CLOCK, topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND,
-                                         500, True, True)
+    wanted = completeness.expected_steps(500, True, True)
     assert wanted == {topics.CLOCK: (1, 500), topics.PLANT_STATE: (1, 500), topics.PEDALS: (1, 499),
                       topics.TCU_COMMAND: (1, 499)}
-    free = completeness.expected_steps(topics.CLOCK, topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND,
-                                       500, False, False)
+    free = completeness.expected_steps(500, False, False)
     assert set(free) == {topics.CLOCK, topics.PLANT_STATE}
 
 

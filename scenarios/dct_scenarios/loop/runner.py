@@ -457,8 +457,7 @@ def _step_ledgers(recorder, plant) -> dict:
     if recorder is None or not plant.end_time_s > 0.0:
         return {}
     last_step = round(plant.end_time_s * 1e9) // plant.period_ns + 1
-    ledgers = completeness.lockstep_ledgers(topics.CLOCK, (topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND),
-                                            plant.period_ns, last_step)
+    ledgers = completeness.lockstep_ledgers(plant.period_ns, last_step)
     recorder.keep_step_ledgers(ledgers)
     return ledgers
 
@@ -469,8 +468,7 @@ def _recording_losses(ledgers, plant) -> dict:
         return {}
     lockstep = plant.mode == 'lockstep'
     last = min(plant.published_ns // plant.period_ns, ledgers[topics.CLOCK].last_step)
-    wanted = completeness.expected_steps(topics.CLOCK, topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND, last,
-                                         lockstep and 'pedals' in plant.lockstep_inputs,
+    wanted = completeness.expected_steps(last, lockstep and 'pedals' in plant.lockstep_inputs,
                                          lockstep and 'command' in plant.lockstep_inputs)
     return completeness.losses(ledgers, wanted)
 

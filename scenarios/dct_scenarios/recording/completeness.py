@@ -28,7 +28,10 @@ stamps; keeping strangers off the topics is a job for DDS security). Plain Pytho
 
 from __future__ import annotations
 
+import math
 import struct
+
+from dct_msgs_py import topics
 
 LOSSES_METADATA = 'dct_recorder_losses'
 RANGES_SHOWN = 20                # simulated-time ranges written per topic (the count is always whole)
@@ -106,22 +109,22 @@ class StepLedger:
         return runs
 
 
-def lockstep_ledgers(clock_topic, topics, period_ns: int, last_step: int) -> dict:
-    """``{topic: StepLedger}`` for ``/clock`` and ``topics``, the latter held to the clock's newest step."""
+def lockstep_ledgers(period_ns: int, last_step: int) -> dict:
+    """``{topic: StepLedger}`` of the lockstep topics: ``/clock``'s, and the others held to it."""
     clock = StepLedger(period_ns, last_step)
-    return {clock_topic: clock, **{topic: StepLedger(period_ns, last_step, clock) for topic in topics}}
+    return {topic: clock if topic == topics.CLOCK else StepLedger(period_ns, last_step, clock)
+            for topic in topics.LOCKSTEP_TOPICS}
 
 
-def expected_steps(clock_topic, state_topic, pedals_topic, command_topic, last_published_step: int,
-                   waits_for_pedals: bool, waits_for_command: bool) -> dict:
+def expected_steps(last_published_step: int, waits_for_pedals: bool, waits_for_command: bool) -> dict:
     """``{topic: (first, last)}``: the steps of which the loop's own message must be in the recording.
     ``/clock`` and the state: every step the plant published (1 .. its last); pedals and command, in
     lockstep mode, every step the plant advanced from (1 .. its last but one)."""
-    wanted = {clock_topic: (1, last_published_step), state_topic: (1, last_published_step)}
+    wanted = {topics.CLOCK: (1, last_published_step), topics.PLANT_STATE: (1, last_published_step)}
     if waits_for_pedals:
-        wanted[pedals_topic] = (1, last_published_step - 1)
+        wanted[topics.PEDALS] = (1, last_published_step - 1)
     if waits_for_command:
-        wanted[command_topic] = (1, last_published_step - 1)
+        wanted[topics.TCU_COMMAND] = (1, last_published_step - 1)
     return {topic: span for topic, span in wanted.items() if span[1] >= span[0]}
 
 
@@ -141,7 +144,7 @@ def losses_metadata(found: dict, period_ns: int) -> dict:
     simulated-time ranges in seconds (``from-to``, space separated; the first :data:`RANGES_SHOWN`)."""
     record = {}
     for topic, runs in found.items():
-        record[f'{topic}.missing_steps'] = str(sum(b - a + 1 for a, b in runs))
+        record[f'{topic}.missing_steps'] = str(_count(runs))
         record[f'{topic}.sim_time_ranges_s'] = ' '.join(
             f'{_seconds(a, period_ns):.9g}-{_seconds(b, period_ns):.9g}' for a, b in runs[:RANGES_SHOWN])
     return record
@@ -151,11 +154,14 @@ def describe(found: dict, period_ns: int) -> str:
     """One line: what the recording lost, topic by topic."""
     parts = []
     for topic, runs in found.items():
-        count = sum(b - a + 1 for a, b in runs)
         first = ', '.join(f't = {_seconds(a, period_ns):.3f} s' if a == b else
                           f't = {_seconds(a, period_ns):.3f}..{_seconds(b, period_ns):.3f} s' for a, b in runs[:3])
-        parts.append(f'{topic} {count} ({first}{", ..." if len(runs) > 3 else ""})')
+        parts.append(f'{topic} {_count(runs)} ({first}{", ..." if len(runs) > 3 else ""})')
     return 'the recorder lost messages the loop used: ' + '; '.join(parts)
+
+
+def _count(runs) -> int:
+    return sum(b - a + 1 for a, b in runs)
 
 
 def _seconds(step: int, period_ns: int) -> float:
@@ -177,7 +183,7 @@ def read_losses_metadata(metadata: dict) -> tuple:
                     span = [float(low), float(high)]
                 except ValueError:
                     continue
-                if all(v == v and abs(v) != float('inf') for v in span):
+                if all(math.isfinite(v) for v in span):
                     ranges.append(span)
     line = ('the recorder lost messages the run used (' + ', '.join(counts) + '): the recording is incomplete'
             if counts else 'the recorder lost messages the run used: the recording is incomplete')
