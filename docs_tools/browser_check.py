@@ -24,8 +24,10 @@ import base64
 import functools
 import http.server
 import json
+import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -203,14 +205,34 @@ class Chromium:
             self._http(f'/json/close/{target["id"]}')
 
     def close(self):
-        if self.process.poll() is None:
-            self.process.terminate()
+        # Chromium's helpers (renderers, crash handler) share its session and may still be writing the
+        # profile after the main process has gone, so the whole group is stopped and awaited before the
+        # profile is removed; otherwise removing it races their last writes (ENOTEMPTY).
+        self._signal_group(signal.SIGTERM)
+        try:
+            self.process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self._signal_group(signal.SIGKILL)
+            self.process.wait()
+        deadline = time.monotonic() + 10.0
+        while self._signal_group(0) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        self._signal_group(signal.SIGKILL)
+        for _ in range(50):
             try:
-                self.process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
+                self.profile.cleanup()
+                return
+            except OSError:
+                time.sleep(0.1)
         self.profile.cleanup()
+
+    def _signal_group(self, signum: int) -> bool:
+        """Send ``signum`` to Chromium's process group; False once no process of it is left."""
+        try:
+            os.killpg(self.process.pid, signum)
+            return True
+        except (ProcessLookupError, PermissionError):
+            return False
 
     def __enter__(self):
         return self
