@@ -17,7 +17,7 @@ import pytest
 import harness
 from dct_msgs_py import topics
 from dct_scenarios.bench import flood_bench
-from dct_scenarios.bench.flood import FLOOD_TOPICS, KINDS
+from dct_scenarios.bench.flood import FLOOD_TOPICS, KINDS, VIA_PUBLISH, VIA_RTPS
 
 RATE = 20_000.0
 
@@ -34,10 +34,10 @@ REFUSERS = {topics.PLANT_STATE: [('dct_tcu', 'refused_state_')],
             topics.TCU_COMMAND: [('dct_plant', 'refused_command_')]}
 
 
-def _check(tmp_path, scenario, end_time_s, duration_s, flood_topics=FLOOD_TOPICS):
+def _check(tmp_path, scenario, end_time_s, duration_s, flood_topics=FLOOD_TOPICS, rate=RATE, via=VIA_PUBLISH):
     quiet_summary, quiet_path, _ = _run(tmp_path, scenario, 'quiet', end_time_s)
     summary, flood_path, result = _run(tmp_path, scenario, 'flood', end_time_s,
-                                       (RATE, duration_s, harness.multiprocess_env(), flood_topics))
+                                       (rate, duration_s, harness.multiprocess_env(), flood_topics, via))
     assert 'error' not in result, result
     # The lockstep went on to the end time, not stalled.
     assert summary.steps == quiet_summary.steps == round(end_time_s * 100) and not summary.interrupted
@@ -58,6 +58,13 @@ def _check(tmp_path, scenario, end_time_s, duration_s, flood_topics=FLOOD_TOPICS
 
 def test_a_short_flood_neither_stalls_nor_changes_the_run(tmp_path):
     _check(tmp_path, 'paper_wot', end_time_s=20.0, duration_s=1.5)
+
+
+def test_a_short_flood_sent_as_rtps_datagrams_neither_stalls_nor_changes_the_run(tmp_path):
+    """The flood's cheaper way of sending (many messages to a datagram), at a rate well under what the
+    loop's process can take on a 2-core machine (about 7,000 a second per topic, all three at once)."""
+    _summary, result = _check(tmp_path, 'paper_wot', end_time_s=20.0, duration_s=1.5, rate=3000.0, via=VIA_RTPS)
+    assert result['via'] == VIA_RTPS
 
 
 @pytest.mark.slow

@@ -51,6 +51,10 @@ KINDS = ('future', 'off_grid', 'stale', 'zero', 'garbage', 'truncated', 'noise')
 FLOOD_TOPICS = (topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND)
 PERIOD_NS = 10_000_000
 BATCH = 100                     # messages per topic between two looks at the clock
+# How the messages are sent: through rclpy's publish(), or as RTPS datagrams in the publishers' name
+# (:mod:`.rtps_injection`), many messages to a datagram, which costs the sender a fraction of the CPU.
+VIA_PUBLISH, VIA_RTPS = 'publish', 'rtps'
+VIAS = (VIA_PUBLISH, VIA_RTPS)
 _STAMP = struct.Struct('<iI')
 
 
@@ -142,12 +146,36 @@ def own_messages(messages):
     return out
 
 
+def _publishing(publisher):
+    def send(batch):
+        for data in batch:
+            publisher.publish(data)
+    return send
+
+
+def _injectors(node, flood_topics):
+    """One :class:`~.rtps_injection.RtpsInjector` per flooded topic, in the name of this node's publisher of
+    it, to the participants (other than this one) of the topic's readers and of the /clock publishers (the
+    loop's, whose readers discovery may not have shown yet)."""
+    from .rtps_injection import RtpsInjector, participant_ports, reader_participants, writer_gid
+
+    ports = participant_ports(node.context.get_domain_id())
+    injectors = []
+    for topic in flood_topics:
+        writer = writer_gid(node, topic)
+        loop = reader_participants(node, topic, writer) | {
+            bytes(info.endpoint_gid)[:12] for info in node.get_publishers_info_by_topic(topics.CLOCK)}
+        injectors.append(RtpsInjector(writer, sorted(loop - {writer[:12]}), ports))
+    return injectors
+
+
 def flood(rate_per_topic: float, duration_s: float, end_ns: int, *, seed: int = 0, start_timeout_s: float = 60.0,
-          context=None, flood_topics=FLOOD_TOPICS, ready=None, peer: str | None = None) -> dict:
-    """Publish the flood (blocking) once the loop's first /clock is seen; the figures of what was sent.
+          context=None, flood_topics=FLOOD_TOPICS, ready=None, peer: str | None = None, via: str = VIA_PUBLISH) -> dict:
+    """Send the flood (blocking) once the loop's first /clock is seen; the figures of what was sent.
     ``ready()`` is called once the node listens for /clock, its publishers exist and, with ``peer`` (a node
     name), once this process has discovered that node: discovery is not symmetric, and a loop whose process
-    this one has not discovered yet could run to its end before the flood hears its first /clock."""
+    this one has not discovered yet could run to its end before the flood hears its first /clock. ``via``:
+    one of :data:`VIAS`."""
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
@@ -172,10 +200,9 @@ def flood(rate_per_topic: float, duration_s: float, end_ns: int, *, seed: int = 
         from rosgraph_msgs.msg import Clock
         newest = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         clock_sub = node.create_subscription(Clock, topics.CLOCK, on_clock, newest, raw=True)
-        publishers = []
-        for i, topic in enumerate(flood_topics):
-            pub = node.create_publisher(topics.message_type(topic), topic, qos.qos_for(topic))
-            publishers.append((pub.publish, FloodMessages(topic, end_ns, seed + i)))
+        publishers = [node.create_publisher(topics.message_type(topic), topic, qos.qos_for(topic))
+                      for topic in flood_topics]
+        floods = [FloodMessages(topic, end_ns, seed + i) for i, topic in enumerate(flood_topics)]
         # A reader of the loop's state, on a node that is never spun (it only has to exist): the plant waits
         # for every state reader the graph shows before its first step, so a loop started once this reader
         # is in its graph (flood_bench.start_flood) waits until it is matched to this process.
@@ -201,7 +228,14 @@ def flood(rate_per_topic: float, duration_s: float, end_ns: int, *, seed: int = 
             return {'error': f'no /clock within {start_timeout_s} s ({node.count_publishers(topics.CLOCK)} /clock '
                              f'publishers in this process\'s graph, nodes {sorted(n for n, _ns in node.get_node_names_and_namespaces())})',
                     'sent': 0}
+        if via == VIA_RTPS:
+            injectors = _injectors(node, flood_topics)
+            senders = [injector.send for injector in injectors]
+        else:
+            injectors = []
+            senders = [_publishing(publisher) for publisher in publishers]
         start = time.monotonic()
+        cpu_start = time.process_time()
         sent = 0
         interval = BATCH / rate_per_topic
         next_batch = start
@@ -214,19 +248,22 @@ def flood(rate_per_topic: float, duration_s: float, end_ns: int, *, seed: int = 
                 continue
             executor.spin_once(timeout_sec=0.0)
             ns = clock[0]
-            for publish, messages in publishers:
-                for _ in range(BATCH):
-                    publish(messages.next(ns))
+            for send, messages in zip(senders, floods):
+                send([messages.next(ns) for _ in range(BATCH)])
             sent += BATCH
             next_batch += interval
             if next_batch < now - 1.0:           # far behind: do not try to catch up a burst
                 next_batch = now
         wall = time.monotonic() - start
+        cpu = time.process_time() - cpu_start
         executor.shutdown()
+        for injector in injectors:
+            injector.close()
         return {'rate_per_topic_target': rate_per_topic, 'sent_per_topic': sent, 'wall_s': wall,
-                'rate_per_topic_held': sent / wall if wall > 0 else 0.0,
+                'rate_per_topic_held': sent / wall if wall > 0 else 0.0, 'via': via,
+                'cpu_us_per_message': 1e6 * cpu / (sent * len(flood_topics)) if sent else None,
                 'topics': list(flood_topics),
-                'kinds': {topic: messages.counts for topic, (_publish, messages) in zip(flood_topics, publishers)},
+                'kinds': {topic: messages.counts for topic, messages in zip(flood_topics, floods)},
                 'last_clock_s': clock[0] / 1e9}
     finally:
         node.destroy_node()
@@ -244,6 +281,8 @@ def main(argv=None) -> int:
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--topics', default=','.join(FLOOD_TOPICS), help='comma-separated topics to flood')
     parser.add_argument('--peer', help='say ready only once a node of this name is discovered')
+    parser.add_argument('--via', choices=VIAS, default=VIA_PUBLISH,
+                        help="send through rclpy's publish() or as RTPS datagrams, many messages to one")
     args = parser.parse_args(argv)
     chosen = tuple(t for t in args.topics.split(',') if t)
     unknown = [t for t in chosen if t not in FLOOD_TOPICS]
@@ -255,7 +294,7 @@ def main(argv=None) -> int:
             print(f'{parser.prog}: {name}: {value!r} is not a positive number', file=sys.stderr)
             return 2
     result = flood(args.rate, args.duration, conv.seconds_to_ns(args.end_time), seed=args.seed, flood_topics=chosen,
-                   peer=args.peer, ready=lambda: print(READY_LINE, flush=True))
+                   peer=args.peer, ready=lambda: print(READY_LINE, flush=True), via=args.via)
     print(json.dumps(result), flush=True)
     return 0 if 'error' not in result else 1
 

@@ -40,7 +40,7 @@ from dct_msgs_py import conversions as conv
 from dct_msgs_py import rows, topics
 
 from ..loop.runner import RunError
-from .flood import FLOOD_NODE, FLOOD_PEER_NODE, FLOOD_TOPICS, READY_LINE, own_messages
+from .flood import FLOOD_NODE, FLOOD_PEER_NODE, FLOOD_TOPICS, READY_LINE, VIA_PUBLISH, VIAS, own_messages
 
 READY_TIMEOUT_S = 60.0
 
@@ -83,7 +83,7 @@ def refusal_counts(path) -> dict:
 
 
 def start_flood(rate: float, duration_s: float, end_time_s: float, env=None, flood_topics=FLOOD_TOPICS,
-                context=None):
+                via=VIA_PUBLISH, context=None):
     """``(process, probe node or None)``: the flood process, returned once it listens for the loop's /clock
     (a loop started before that could end before the process has even imported rclpy).
 
@@ -97,7 +97,7 @@ def start_flood(rate: float, duration_s: float, end_time_s: float, env=None, flo
     :func:`run_once` on paper_wot: "no /clock", the flood's graph showing only its own nodes all along)."""
     probe = None
     command = [sys.executable, '-m', 'dct_scenarios.bench.flood', '--rate', repr(rate), '--duration',
-               repr(duration_s), '--end-time', repr(end_time_s), '--topics', ','.join(flood_topics)]
+               repr(duration_s), '--end-time', repr(end_time_s), '--topics', ','.join(flood_topics), '--via', via]
     if context is not None:
         import rclpy
 
@@ -139,7 +139,7 @@ def flood_result(process, timeout_s: float = 60.0) -> dict:
 
 
 def run_once(scenario: str, end_time_s: float, output: Path, context_factory, flood=None):
-    """One recorded run; ``flood`` (rate, duration, env[, topics]): with a flood process. (wall s, flood
+    """One recorded run; ``flood`` (rate, duration, env[, topics[, via]]): with a flood process. (wall s, flood
     figures)."""
     from ..loop.runner import run_scenario
 
@@ -184,6 +184,9 @@ def main(argv=None) -> int:
     parser.add_argument('--repeats', type=int, default=1)
     parser.add_argument('--topics', default=','.join(FLOOD_TOPICS),
                         help='comma-separated topics to flood (default: all three)')
+    parser.add_argument('--via', choices=VIAS, default=VIA_PUBLISH,
+                        help="the flood sends through rclpy's publish() (default) or as RTPS datagrams, many "
+                             'messages to one (rtps: for rates publish() cannot reach on this machine)')
     args = parser.parse_args(argv)
     flood_topics = tuple(t for t in args.topics.split(',') if t)
     if not flood_topics or any(t not in FLOOD_TOPICS for t in flood_topics):
@@ -211,7 +214,7 @@ def main(argv=None) -> int:
             flood_path = Path(folder) / f'flood_{repeat}.mcap'
             try:
                 summary, wall, result = run_once(args.scenario, args.end_time, flood_path, localhost_context,
-                                                 (args.rate, args.duration, env, flood_topics))
+                                                 (args.rate, args.duration, env, flood_topics, args.via))
             except RunError as error:            # e.g. the recorder lost one of the loop's own messages
                 print(f'run {repeat + 1} with flood:    FAILED: {error}', flush=True)
                 identical = False
@@ -225,7 +228,9 @@ def main(argv=None) -> int:
                 continue
             print(f'  flood held {result["rate_per_topic_held"]:.0f} msg/s per topic (target {args.rate:.0f}) '
                   f'for {result["wall_s"]:.2f} s: {result["sent_per_topic"]} per topic, '
-                  f'{len(flood_topics) * result["sent_per_topic"]} in all; kinds {result["kinds"][flood_topics[0]]}')
+                  f'{len(flood_topics) * result["sent_per_topic"]} in all, via {result["via"]}, '
+                  f'{result["cpu_us_per_message"]:.1f} us of the sender\'s CPU each; '
+                  f'kinds {result["kinds"][flood_topics[0]]}')
             if wall < result['wall_s']:
                 print(f'  note: the run ended before the flood did ({wall:.2f} s < {result["wall_s"]:.2f} s): '
                       'give a longer --end-time for a flood over the whole run')
@@ -234,6 +239,8 @@ def main(argv=None) -> int:
             same = {topic: quiet[topic] == flooded[topic] for topic in LOCKSTEP_COMPARED}
             identical = identical and all(same.values())
             print('  recorded per topic: ' + ', '.join(f'{t} {n}' for t, n in sorted(counts.items())))
+            print('  flood messages the recorder took, per second of flood: ' + ', '.join(
+                f'{t} {(counts[t] - len(flooded[t])) / result["wall_s"]:.0f}' for t in flood_topics))
             print('  own messages identical to the run without flood: '
                   + ', '.join(f'{t} {"yes" if ok else "NO"} ({len(flooded[t])})' for t, ok in same.items()))
             for node, values in refusal_counts(flood_path).items():

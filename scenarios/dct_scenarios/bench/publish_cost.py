@@ -45,6 +45,35 @@ context.try_shutdown()
 '''
 
 
+def state_publisher(context, node_name: str, readers: int):
+    """``(node, publisher, matched)``: a publisher of the state with the lockstep QoS on a new node of
+    ``context``, once it has matched ``readers`` readers (or :data:`MATCH_TIMEOUT_S` has passed)."""
+    import rclpy
+    from sensor_msgs.msg import JointState
+
+    from dct_msgs_py import qos
+
+    node = rclpy.create_node(node_name, context=context, start_parameter_services=False, enable_rosout=False)
+    publisher = node.create_publisher(JointState, topics.PLANT_STATE, qos.PLANT_STATE_QOS)
+    deadline = time.monotonic() + MATCH_TIMEOUT_S
+    while publisher.get_subscription_count() < readers and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return node, publisher, publisher.get_subscription_count()
+
+
+def reader_counts(parser, text: str, minimum: int):
+    """The comma-separated reader counts of ``--readers``, or None after printing why they are not."""
+    try:
+        counts = [int(part) for part in text.split(',')]
+    except ValueError:
+        counts = []
+    if not counts or any(n < minimum for n in counts):
+        print(f'{parser.prog}: --readers: {text[:200]!r} is not a comma-separated list of whole numbers '
+              f'>= {minimum}', file=sys.stderr)
+        return None
+    return counts
+
+
 def measure(readers: int, seconds: float) -> dict:
     """One reader count: ``{'readers', 'matched', 'messages', 'wall_s', 'rate_per_s', 'cpu_us_per_message'}``."""
     import rclpy
@@ -64,13 +93,7 @@ def measure(readers: int, seconds: float) -> dict:
     context = Context()
     rclpy.init(context=context)
     try:
-        node = rclpy.create_node('dct_publish_cost', context=context, start_parameter_services=False,
-                                 enable_rosout=False)
-        publisher = node.create_publisher(JointState, topics.PLANT_STATE, qos.PLANT_STATE_QOS)
-        deadline = time.monotonic() + MATCH_TIMEOUT_S
-        while publisher.get_subscription_count() < readers and time.monotonic() < deadline:
-            time.sleep(0.05)
-        matched = publisher.get_subscription_count()
+        node, publisher, matched = state_publisher(context, 'dct_publish_cost', readers)
         publish = publisher.publish
         sent = 0
         started, cpu = time.perf_counter(), time.process_time()
@@ -96,13 +119,8 @@ def main(argv=None) -> int:
     parser.add_argument('--seconds', type=float, default=3.0, help='wall seconds of publishing per count')
     parser.add_argument('--json', action='store_true', help='print the results as JSON')
     args = parser.parse_args(argv)
-    try:
-        counts = [int(text) for text in args.readers.split(',')]
-    except ValueError:
-        counts = []
-    if not counts or any(n < 0 for n in counts):
-        print(f'{parser.prog}: --readers: {args.readers!r} is not a comma-separated list of whole numbers >= 0',
-              file=sys.stderr)
+    counts = reader_counts(parser, args.readers, 0)
+    if counts is None:
         return 2
     if not (0.0 < args.seconds < 3600.0):
         print(f'{parser.prog}: --seconds: {args.seconds!r} is not a number of seconds in (0, 3600)', file=sys.stderr)
