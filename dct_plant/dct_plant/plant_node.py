@@ -244,6 +244,7 @@ class PlantNode(Node):
         # Lockstep supervision.
         self._published_wall = None
         self.published_ns = 0              # the stamp of the last step published (/clock and state)
+        self._lockstep_observer = None     # observe_lockstep
         self._last_resend_wall = None
         self._long_wait_warned = False
         self._peers_wait_logged = False
@@ -329,6 +330,16 @@ class PlantNode(Node):
         return self._state
 
     # ------------------------------------------------------------------------------ inputs
+    def observe_lockstep(self, observer) -> None:
+        """Call ``observer(topic, data)`` with each lockstep message this node uses from now on -- ``/clock``
+        and the state as it publishes them, the pedals and the command as it takes them -- starting with the
+        step already published (the constructor publishes the first when its peers are there). The runner's
+        check that the recording holds them all."""
+        self._lockstep_observer = observer
+        if self.published_ns:
+            observer(topics.CLOCK, self._clock_bytes)
+            observer(topics.PLANT_STATE, self._state_bytes)
+
     def _on_pedals(self, data):
         if self._done:
             return
@@ -336,6 +347,8 @@ class PlantNode(Node):
         ns = admit.stamp(data)
         if ns is None or not self._admit(admit, ns, self._wait_pedals, self._pedals_ns):
             return
+        if self._lockstep_observer is not None:
+            self._lockstep_observer(topics.PEDALS, data)
         try:
             _ns, pedals = conv.pedals_from_bytes(data)
             if pedals != self.pedals:       # the last valid value needs no second check
@@ -357,6 +370,8 @@ class PlantNode(Node):
         ns = admit.stamp(data)
         if ns is None or not self._admit(admit, ns, self._wait_command, self._command_ns):
             return
+        if self._lockstep_observer is not None:
+            self._lockstep_observer(topics.TCU_COMMAND, data)
         try:
             _ns, command = self._read_command(data)
             if command != self.command:
@@ -454,6 +469,9 @@ class PlantNode(Node):
             return
         self._clock_bytes = cdr.clock_bytes(ns)
         self._state_bytes = conv.STATE_WRITER.encode(ns, *arrays)
+        if self._lockstep_observer is not None:
+            self._lockstep_observer(topics.CLOCK, self._clock_bytes)
+            self._lockstep_observer(topics.PLANT_STATE, self._state_bytes)
         self.clock_pub.publish(self._clock_bytes)
         self.state_pub.publish(self._state_bytes)
         self.published_ns = ns

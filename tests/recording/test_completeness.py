@@ -13,60 +13,92 @@ from dct_scenarios.recording.completeness import StepLedger
 PERIOD = 10_000_000
 
 
-def _stamped(ns, little=True):
+def _stamped(ns, little=True, body=b'\x00' * 8):
     sec, nanosec = divmod(ns, 1_000_000_000)
     head = b'\x00\x01\x00\x00' if little else b'\x00\x00\x00\x00'
-    return head + struct.pack('<iI' if little else '>iI', sec, nanosec) + b'\x00' * 8
+    return head + struct.pack('<iI' if little else '>iI', sec, nanosec) + body
 
 
-def test_a_ledger_marks_the_steps_of_stamps_on_the_grid_within_the_run():
+def _used_and_recorded(ledger, data):
+    ledger.note(data)
+    ledger.mark(data)
+
+
+def test_a_ledger_counts_the_steps_of_stamps_on_the_grid_within_the_run():
     ledger = StepLedger(PERIOD, 100)
     for k in (1, 2, 3, 50, 100):
-        ledger.mark(_stamped(k * PERIOD))
-    ledger.mark(cdr.clock_bytes(7 * PERIOD))                        # a /clock message: the same first field
-    ledger.mark(_stamped(60 * PERIOD, little=False))                # big-endian CDR
+        _used_and_recorded(ledger, _stamped(k * PERIOD))
+    _used_and_recorded(ledger, cdr.clock_bytes(7 * PERIOD))           # a /clock message: the same first field
+    _used_and_recorded(ledger, _stamped(60 * PERIOD, little=False))   # big-endian CDR
     for ignored in (_stamped(101 * PERIOD), _stamped(4 * PERIOD + 1), _stamped(0), b'\x07\x87\xbd\xc1' * 4,
                     _stamped(5 * PERIOD)[:11], b'', _stamped(-3 * PERIOD)):
-        ledger.mark(ignored)                                        # beyond the end, off the grid, no stamp
+        _used_and_recorded(ledger, ignored)                           # beyond the end, off the grid, no stamp
     seen = [k for k in range(0, 102) if ledger.has(k)]
     assert seen == [1, 2, 3, 7, 50, 60, 100]
 
 
-def test_the_lockstep_ledgers_count_messages_in_their_topics_order_and_not_ahead_of_the_clock():
+def test_only_the_bytes_the_plant_used_count_not_a_stray_with_the_same_stamp():
+    ledger = StepLedger(PERIOD, 10)
+    own, stray = _stamped(3 * PERIOD, body=b'own.....'), _stamped(3 * PERIOD, body=b'stray...')
+    ledger.note(own)
+    ledger.mark(stray)                      # a stray copy of step 3 (a flood's "stale" kind): not the message
+    assert not ledger.has(3) and ledger.missing(1, 3) == [(1, 3)]
+    ledger.mark(own)
+    assert ledger.has(3)
+    ledger.mark(_stamped(4 * PERIOD))       # a step the plant never used: nothing to count
+    assert not ledger.has(4)
+
+
+def test_the_answers_may_be_recorded_before_the_plant_takes_them():
     ledgers = completeness.lockstep_ledgers(PERIOD, 100)
-    clock, state, pedals = (ledgers[t] for t in (topics.CLOCK, topics.PLANT_STATE, topics.PEDALS))
+    state, pedals, command = (ledgers[t] for t in (topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND))
     for k in range(1, 41):
-        clock.mark(cdr.clock_bytes(k * PERIOD))
-        if k != 20:                                  # the recorder lost state(0.20 s)
-            state.mark(_stamped(k * PERIOD))
-        pedals.mark(_stamped((k + 3) * PERIOD))      # a stray one stamped ahead of the loop
-        pedals.mark(_stamped(k * PERIOD))
-        state.mark(_stamped(max(k - 5, 1) * PERIOD))  # a stray "stale" one: behind the loop
-    assert state.missing(1, 40) == [(20, 20)]         # the stale copy of 0.20 s did not hide the loss
-    assert pedals.missing(1, 40) == [] and not pedals.has(43) and pedals.newest == 40
-    # a topic's messages may lag behind /clock (a reader held up by a flood): late is not refused
-    for k in range(41, 61):
-        clock.mark(cdr.clock_bytes(k * PERIOD))
-    for k in range(41, 61):
-        state.mark(_stamped(k * PERIOD))
-    assert state.missing(41, 60) == []
-    # the first state may come before the first /clock (the executor's order at its start)
-    fresh = completeness.lockstep_ledgers(PERIOD, 10)
-    fresh[topics.PLANT_STATE].mark(_stamped(PERIOD))
-    fresh[topics.PLANT_STATE].mark(_stamped(2 * PERIOD))
-    assert fresh[topics.PLANT_STATE].missing(1, 2) == [(2, 2)]
+        state.note(_stamped(k * PERIOD, body=b'state...'))
+        own = _stamped(k * PERIOD, body=b'pedals..')
+        pedals.mark(_stamped(k * PERIOD, body=b'stray...'))        # a stray of the very step, first
+        pedals.mark(_stamped((k + 3) * PERIOD, body=b'pedals..'))  # one ahead of the loop: kept nowhere
+        if k % 2:
+            pedals.mark(own)                  # the recorder first, then the plant
+            pedals.note(own)
+        else:
+            pedals.note(own)                  # the plant first
+            pedals.mark(own)
+        if k != 20:                           # the recorder lost the command of 0.20 s
+            command.mark(_stamped(k * PERIOD, body=b'command.'))
+        command.note(_stamped(k * PERIOD, body=b'command.'))
+    assert pedals.missing(1, 40) == [] and command.missing(1, 40) == [(20, 20)]
+    assert not pedals._pending and not command._pending       # resolved as the plant took each step
+
+
+def test_the_order_of_the_recorder_readers_does_not_matter():
+    """Under a flood the recorder's reader of the state ran six steps ahead of its reader of /clock, and a
+    state the plant sent again came after a stray of a later step: the first design, by stamps and order,
+    called all of those lost (2 of 5 runs of flood_bench --via rtps, 2026-12-22)."""
+    ledgers = completeness.lockstep_ledgers(PERIOD, 100)
+    clock, state = ledgers[topics.CLOCK], ledgers[topics.PLANT_STATE]
+    for k in range(1, 61):
+        clock.note(cdr.clock_bytes(k * PERIOD))
+        state.note(_stamped(k * PERIOD, body=b'state...'))
+    state.mark(_stamped(8 * PERIOD, body=b'stray...'))                # a stale stray of step 8 ...
+    for k in range(1, 61):
+        state.mark(_stamped(k * PERIOD, body=b'state...'))            # ... then the states, 7 re-sent among them
+    for k in range(1, 61):
+        clock.mark(cdr.clock_bytes(k * PERIOD))                      # /clock recorded well after
+    assert state.missing(1, 60) == [] and clock.missing(1, 60) == []
 
 
 def test_missing_gives_the_runs_of_steps_not_seen():
     ledger = StepLedger(PERIOD, 1000)
     present = set(range(1, 1001)) - {1, 2, 17, 40, 41, 42, 999, 1000} - set(range(100, 300))
+    for k in range(1, 1001):
+        ledger.note(_stamped(k * PERIOD))
     for k in present:
         ledger.mark(_stamped(k * PERIOD))
     assert ledger.missing(1, 1000) == [(1, 2), (17, 17), (40, 42), (100, 299), (999, 1000)]
     assert ledger.missing(3, 16) == [] and ledger.missing(5, 4) == []
     every = StepLedger(PERIOD, 180_001)
     for k in range(1, 180_002):
-        every.mark(_stamped(k * PERIOD))
+        _used_and_recorded(every, _stamped(k * PERIOD))
     assert every.missing(1, 180_001) == []
 
 
@@ -81,7 +113,8 @@ def test_expected_steps_follow_what_the_loop_did():
 def test_the_losses_record_reads_back_and_a_hostile_one_never_raises():
     ledgers = {topic: StepLedger(PERIOD, 100) for topic in (topics.CLOCK, topics.PLANT_STATE)}
     for k in range(1, 101):
-        ledgers[topics.CLOCK].mark(_stamped(k * PERIOD))
+        _used_and_recorded(ledgers[topics.CLOCK], _stamped(k * PERIOD))
+        ledgers[topics.PLANT_STATE].note(_stamped(k * PERIOD))
         if k not in (30, 31, 77):
             ledgers[topics.PLANT_STATE].mark(_stamped(k * PERIOD))
     found = completeness.losses(ledgers, {topics.CLOCK: (1, 100), topics.PLANT_STATE: (1, 100)})

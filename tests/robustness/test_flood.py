@@ -82,3 +82,17 @@ def test_a_ten_second_flood_on_the_state_alone_loses_nothing(tmp_path):
     summary, result = _check(tmp_path, 'wltc_class3b', end_time_s=300.0, duration_s=10.0,
                              flood_topics=(topics.PLANT_STATE,))
     assert set(result['kinds']) == {topics.PLANT_STATE} and summary.wall_time_s >= result['wall_s']
+
+
+def test_bad_bench_arguments_are_exit_2_naming_the_option(tmp_path, capsys):
+    crowded = tmp_path / 'crowded'
+    crowded.mkdir()
+    (crowded / 'quiet_0.mcap').write_bytes(b'an earlier recording')
+    for arguments, option in ((['--keep', str(crowded)], '--keep'), (['--topics', '/dct/nope'], '--topics'),
+                              (['--rate', 'nan'], '--rate'), (['--repeats', '0'], '--repeats')):
+        assert flood_bench.main(arguments) == 2, arguments
+        assert option in capsys.readouterr().err
+    assert (crowded / 'quiet_0.mcap').read_bytes() == b'an earlier recording'
+    with pytest.raises(SystemExit) as exit_info:
+        flood_bench.main(['--via', 'carrier-pigeon'])
+    assert exit_info.value.code == 2 and '--via' in capsys.readouterr().err

@@ -25,6 +25,7 @@ when you quote them.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -184,6 +185,9 @@ def main(argv=None) -> int:
     parser.add_argument('--repeats', type=int, default=1)
     parser.add_argument('--topics', default=','.join(FLOOD_TOPICS),
                         help='comma-separated topics to flood (default: all three)')
+    parser.add_argument('--keep', type=Path, metavar='DIR',
+                        help='keep the recordings (quiet_N.mcap, flood_N.mcap) in DIR, a new or empty folder; '
+                             'by default they go to a temporary folder removed at the end')
     parser.add_argument('--via', choices=VIAS, default=VIA_PUBLISH,
                         help="the flood sends through rclpy's publish() (default) or as RTPS datagrams, many "
                              'messages to one (rtps: for rates publish() cannot reach on this machine)')
@@ -200,11 +204,22 @@ def main(argv=None) -> int:
     if args.repeats < 1:
         print(f'{parser.prog}: --repeats: {args.repeats!r} is not a positive whole number', file=sys.stderr)
         return 2
+    if args.keep is not None:
+        try:
+            args.keep.mkdir(parents=True, exist_ok=True)
+            crowded = any(args.keep.iterdir())
+        except OSError as error:
+            print(f'{parser.prog}: --keep: {str(args.keep)[:200]!r}: {error.strerror or error}', file=sys.stderr)
+            return 2
+        if crowded:
+            print(f'{parser.prog}: --keep: {str(args.keep)[:200]!r} is not empty', file=sys.stderr)
+            return 2
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'      # the flood is another process
     env = dict(os.environ)
     walls = {'quiet': [], 'flood': []}
     identical = True
-    with tempfile.TemporaryDirectory(prefix='dct_flood_bench_') as folder:
+    with contextlib.nullcontext(args.keep) if args.keep is not None else \
+            tempfile.TemporaryDirectory(prefix='dct_flood_bench_') as folder:
         for repeat in range(args.repeats):
             quiet_path = Path(folder) / f'quiet_{repeat}.mcap'
             summary, wall, _none = run_once(args.scenario, args.end_time, quiet_path, localhost_context)

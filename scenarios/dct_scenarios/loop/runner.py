@@ -452,13 +452,14 @@ def _run(scenario, output, factory, tcu_wanted, context, progress, compression, 
 
 
 def _step_ledgers(recorder, plant) -> dict:
-    """The recorder's step ledgers of the lockstep topics (:mod:`..recording.completeness`), one bit per step
-    up to the plant's end time; none without a recorder or an end time."""
+    """The step ledgers of the lockstep topics (:mod:`..recording.completeness`) up to the plant's end time,
+    noted by the plant and marked by the recorder; none without a recorder or an end time."""
     if recorder is None or not plant.end_time_s > 0.0:
         return {}
     last_step = round(plant.end_time_s * 1e9) // plant.period_ns + 1
     ledgers = completeness.lockstep_ledgers(plant.period_ns, last_step)
     recorder.keep_step_ledgers(ledgers)
+    plant.observe_lockstep(completeness.noting(ledgers))
     return ledgers
 
 

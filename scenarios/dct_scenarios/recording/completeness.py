@@ -10,26 +10,31 @@ recorder does not, and a recording without one of the loop's states looks like a
 flood of ~15,000 messages a second on ``/dct/plant/state`` alone cost one recording of ``wltc_class3b``
 one of its 30,000 states (``python -m dct_scenarios.bench.flood_bench --topics /dct/plant/state``).
 
-So the runner has the recorder keep, per lockstep topic, a :class:`StepLedger`: one bit per control step
-(stamp ``k * period``) of the run, set when a message stamped with that step is recorded. When the run
-has ended it compares them with what the loop did (:func:`expected_steps`): the plant published
-``/clock`` and its state at every step up to its last, and in lockstep mode took pedals and a command
-stamped with every step it advanced from. A step missing from a ledger is a message lost to the
-recording: the run fails (exit 1), the recording is kept as ``NAME.partial`` with a metadata record
-:data:`LOSSES_METADATA` naming the topics, counts and simulated-time ranges, and every reader of the
-file reports it as not intact (:class:`~dct_scenarios.recording.integrity.Integrity`).
+So the runner keeps, per lockstep topic, a :class:`StepLedger` over the run's control steps (stamp
+``k * period``): the plant notes the CRC-32 of the message it used at each step -- ``/clock`` and its state
+as it publishes them, the pedals and the command as it takes them -- and the recorder sets the step's bit
+when it records a message of that step with those very bytes. When the run has ended the runner compares
+the ledgers with what the loop did (:func:`expected_steps`): the plant published ``/clock`` and its state at
+every step up to its last, and in lockstep mode took pedals and a command stamped with every step it
+advanced from. A step missing from a ledger is a message lost to the recording: the run fails (exit 1),
+the recording is kept as ``NAME.partial`` with a metadata record :data:`LOSSES_METADATA` naming the
+topics, counts and simulated-time ranges, and every reader of the file reports it as not intact
+(:class:`~dct_scenarios.recording.integrity.Integrity`).
 
-The state, pedals and command ledgers mark a message only in its topic's order of steps and not ahead
-of the newest ``/clock`` recorded (:class:`StepLedger`), so a stray message stamped behind or ahead of
-the loop cannot stand in for a lost one. What a stamp cannot tell: a stranger's message stamped with the
-very step the loop is at, recorded before the loop's own, fills the bit (the flood never sends those
-stamps; keeping strangers off the topics is a job for DDS security). Plain Python, no rclpy.
+By the bytes, not by the stamp alone: a stray message stamped with a step of the run -- a flood's copy of a
+past step, or even one stamped with the very step the loop is at -- fills no bit unless it is the message
+the plant used (then the recording holds what the loop used). A first design went by stamps and the order
+of arrival and gave false alarms under a flood: the recorder's readers of the state and of ``/clock`` run
+ahead of each other by several steps, and a state the plant sent again came after a stray copy of a later
+step. Plain Python, no rclpy.
 """
 
 from __future__ import annotations
 
 import math
 import struct
+import zlib
+from array import array
 
 from dct_msgs_py import topics
 
@@ -41,58 +46,76 @@ _NS_PER_S = 1_000_000_000
 
 
 class StepLedger:
-    """The control steps ``1 .. last_step`` of which a message was seen, one bit each.
+    """One lockstep topic over the control steps ``1 .. last_step``: the CRC-32 of the message the loop used
+    at each step (:meth:`note`) and whether a message with those bytes was recorded (:meth:`mark`).
 
-    :meth:`mark` takes a serialized message whose first field is a ``builtin_interfaces/Time`` (a header
-    stamp, a ``/clock`` value): a stamp on the step grid within the run marks its step; anything else
-    (off the grid, beyond the end, no readable stamp) marks nothing. Memory: ``last_step / 8`` bytes.
-
-    A ledger given the ``/clock`` topic's ledger as ``clock`` marks a step only when it is newer than the
-    newest it marked and not beyond the step after the newest ``/clock`` recorded. The loop's own messages of
-    a topic reach the recorder in the order of their steps (one reader's history is first in, first out,
-    also when DDS drops its oldest samples), and none before the plant's ``/clock`` of the step before it.
-    A stray message stamped behind the loop -- a flood's "stale" kind, stamped from the newest ``/clock``
-    the flood saw, so after the loop's own message of that step and of the next were in the recorder's
-    history -- is older than the newest mark by then, and one stamped ahead of the loop is beyond the
-    clock: neither can fill the bit of a message the recorder lost. A re-sent message (the plant's state
-    sent again, its answers) marks nothing new, or fills the bit of the one lost, which it is a copy of.
-    The recorder's readers of the topics may lag behind its reader of ``/clock`` under a flood (seen): a
-    message is not refused for coming late, only for coming out of its topic's order.
+    Both take a serialized message whose first field is a ``builtin_interfaces/Time`` (a header stamp, a
+    ``/clock`` value); a stamp off the step grid, beyond the run or unreadable is no step and is ignored.
+    A message recorded before the plant has taken it -- pedals and command reach the recorder and the
+    plant in either order -- waits in a small pending set until the plant notes its step; that is only
+    kept for steps the plant has published a state for (``published``: the state's ledger), since the
+    loop answers no other, so strays stamped ahead of the loop cost no memory. Memory: about
+    ``last_step * 4.25`` bytes.
     """
 
-    __slots__ = ('period_ns', 'last_step', 'newest', 'clock', '_bits')
+    __slots__ = ('period_ns', 'last_step', 'published', '_used', '_noted', '_recorded', '_pending', 'newest')
 
-    def __init__(self, period_ns: int, last_step: int, clock: StepLedger | None = None):
+    def __init__(self, period_ns: int, last_step: int, published: StepLedger | None = None):
         if period_ns <= 0 or last_step < 0:
             raise ValueError(f'StepLedger: period_ns {period_ns!r} and last_step {last_step!r} must be positive')
         self.period_ns = period_ns
         self.last_step = last_step
-        self.clock = clock
-        self.newest = 0                  # the newest step marked
-        self._bits = bytearray(last_step // 8 + 1)
+        self.published = published
+        self.newest = 0                  # the newest step noted
+        self._used = array('I', bytes(4 * (last_step + 1)))
+        self._noted = bytearray(last_step // 8 + 1)
+        self._recorded = bytearray(last_step // 8 + 1)
+        self._pending = {}               # step: {CRC-32 of the messages recorded before the step was noted}
 
-    def mark(self, data) -> None:
+    def _step(self, data):
         if len(data) < 12 or data[0] != 0:
-            return
+            return None
         unpack = _STAMP.get(data[1])
         if unpack is None:
-            return
+            return None
         sec, nanosec = unpack.unpack_from(data, 4)
         step, off_grid = divmod(sec * _NS_PER_S + nanosec, self.period_ns)
-        if off_grid or not 0 < step <= self.last_step:
+        return step if not off_grid and 0 < step <= self.last_step else None
+
+    def note(self, data) -> None:
+        """The plant used ``data`` as this topic's message of its step."""
+        step = self._step(data)
+        if step is None:
             return
-        if self.clock is not None and not self.newest < step <= self.clock.newest + 1:
-            return                       # behind this topic's newest, or ahead of the loop's clock: not the loop's
-        self._bits[step >> 3] |= 1 << (step & 7)
+        crc = zlib.crc32(data)
+        self._used[step] = crc
+        self._noted[step >> 3] |= 1 << (step & 7)
         if step > self.newest:
             self.newest = step
+        if self._pending:
+            if crc in self._pending.get(step, ()):
+                self._recorded[step >> 3] |= 1 << (step & 7)
+            for waiting in [k for k in self._pending if k <= step]:
+                del self._pending[waiting]
+
+    def mark(self, data) -> None:
+        """The recorder recorded ``data`` on this topic."""
+        step = self._step(data)
+        if step is None:
+            return
+        bit = 1 << (step & 7)
+        if self._noted[step >> 3] & bit:
+            if zlib.crc32(data) == self._used[step]:
+                self._recorded[step >> 3] |= bit
+        elif self.published is not None and step <= self.published.newest:
+            self._pending.setdefault(step, set()).add(zlib.crc32(data))
 
     def has(self, step: int) -> bool:
-        return 0 < step <= self.last_step and bool(self._bits[step >> 3] & (1 << (step & 7)))
+        return 0 < step <= self.last_step and bool(self._recorded[step >> 3] & (1 << (step & 7)))
 
     def missing(self, first: int, last: int) -> list:
-        """``[(from_step, to_step)]``: the runs of steps in ``first .. last`` (inclusive) not seen."""
-        runs, start, step, bits = [], None, first, self._bits
+        """``[(from_step, to_step)]``: the runs of steps in ``first .. last`` (inclusive) not recorded."""
+        runs, start, step, bits = [], None, first, self._recorded
         while step <= last:
             if not step & 7 and step + 7 <= last and bits[step >> 3] == 0xFF:
                 seen, width = True, 8                  # eight steps seen at once: the usual case
@@ -110,10 +133,19 @@ class StepLedger:
 
 
 def lockstep_ledgers(period_ns: int, last_step: int) -> dict:
-    """``{topic: StepLedger}`` of the lockstep topics: ``/clock``'s, and the others held to it."""
-    clock = StepLedger(period_ns, last_step)
-    return {topic: clock if topic == topics.CLOCK else StepLedger(period_ns, last_step, clock)
+    """``{topic: StepLedger}`` of the lockstep topics; the answers' ledgers keep pending messages only for
+    steps of the state's."""
+    state = StepLedger(period_ns, last_step)
+    return {topic: state if topic == topics.PLANT_STATE else
+            StepLedger(period_ns, last_step, state if topic in (topics.PEDALS, topics.TCU_COMMAND) else None)
             for topic in topics.LOCKSTEP_TOPICS}
+
+
+def noting(ledgers: dict):
+    """``observer(topic, data)`` for the plant node: notes each lockstep message it uses in its ledger."""
+    def note(topic, data):
+        ledgers[topic].note(data)
+    return note
 
 
 def expected_steps(last_published_step: int, waits_for_pedals: bool, waits_for_command: bool) -> dict:
