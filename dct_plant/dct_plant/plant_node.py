@@ -331,14 +331,14 @@ class PlantNode(Node):
 
     # ------------------------------------------------------------------------------ inputs
     def observe_lockstep(self, observer) -> None:
-        """Call ``observer(topic, data)`` with each lockstep message this node uses from now on -- ``/clock``
+        """Call ``observer(topic, stamp_ns, data)`` with each lockstep message this node uses from now on -- ``/clock``
         and the state as it publishes them, the pedals and the command as it takes them -- starting with the
         step already published (the constructor publishes the first when its peers are there). The runner's
         check that the recording holds them all."""
         self._lockstep_observer = observer
         if self.published_ns:
-            observer(topics.CLOCK, self._clock_bytes)
-            observer(topics.PLANT_STATE, self._state_bytes)
+            observer(topics.CLOCK, self.published_ns, self._clock_bytes)
+            observer(topics.PLANT_STATE, self.published_ns, self._state_bytes)
 
     def _on_pedals(self, data):
         if self._done:
@@ -348,7 +348,7 @@ class PlantNode(Node):
         if ns is None or not self._admit(admit, ns, self._wait_pedals, self._pedals_ns):
             return
         if self._lockstep_observer is not None:
-            self._lockstep_observer(topics.PEDALS, data)
+            self._lockstep_observer(topics.PEDALS, ns, data)
         try:
             _ns, pedals = conv.pedals_from_bytes(data)
             if pedals != self.pedals:       # the last valid value needs no second check
@@ -371,7 +371,7 @@ class PlantNode(Node):
         if ns is None or not self._admit(admit, ns, self._wait_command, self._command_ns):
             return
         if self._lockstep_observer is not None:
-            self._lockstep_observer(topics.TCU_COMMAND, data)
+            self._lockstep_observer(topics.TCU_COMMAND, ns, data)
         try:
             _ns, command = self._read_command(data)
             if command != self.command:
@@ -470,8 +470,8 @@ class PlantNode(Node):
         self._clock_bytes = cdr.clock_bytes(ns)
         self._state_bytes = conv.STATE_WRITER.encode(ns, *arrays)
         if self._lockstep_observer is not None:
-            self._lockstep_observer(topics.CLOCK, self._clock_bytes)
-            self._lockstep_observer(topics.PLANT_STATE, self._state_bytes)
+            self._lockstep_observer(topics.CLOCK, ns, self._clock_bytes)
+            self._lockstep_observer(topics.PLANT_STATE, ns, self._state_bytes)
         self.clock_pub.publish(self._clock_bytes)
         self.state_pub.publish(self._state_bytes)
         self.published_ns = ns

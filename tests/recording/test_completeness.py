@@ -19,8 +19,20 @@ def _stamped(ns, little=True, body=b'\x00' * 8):
     return head + struct.pack('<iI' if little else '>iI', sec, nanosec) + body
 
 
+def _stamp(data):
+    return cdr.stamp_ns(data)
+
+
+def _note(ledger, data):
+    """The plant's side: it knows the stamp of what it used (no readable stamp: nothing it would use)."""
+    try:
+        ledger.note(_stamp(data), data)
+    except ValueError:
+        pass
+
+
 def _used_and_recorded(ledger, data):
-    ledger.note(data)
+    _note(ledger, data)
     ledger.mark(data)
 
 
@@ -40,7 +52,7 @@ def test_a_ledger_counts_the_steps_of_stamps_on_the_grid_within_the_run():
 def test_only_the_bytes_the_plant_used_count_not_a_stray_with_the_same_stamp():
     ledger = StepLedger(PERIOD, 10)
     own, stray = _stamped(3 * PERIOD, body=b'own.....'), _stamped(3 * PERIOD, body=b'stray...')
-    ledger.note(own)
+    _note(ledger, own)
     ledger.mark(stray)                      # a stray copy of step 3 (a flood's "stale" kind): not the message
     assert not ledger.has(3) and ledger.missing(1, 3) == [(1, 3)]
     ledger.mark(own)
@@ -53,19 +65,19 @@ def test_the_answers_may_be_recorded_before_the_plant_takes_them():
     ledgers = completeness.lockstep_ledgers(PERIOD, 100)
     state, pedals, command = (ledgers[t] for t in (topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND))
     for k in range(1, 41):
-        state.note(_stamped(k * PERIOD, body=b'state...'))
+        _note(state, _stamped(k * PERIOD, body=b'state...'))
         own = _stamped(k * PERIOD, body=b'pedals..')
         pedals.mark(_stamped(k * PERIOD, body=b'stray...'))        # a stray of the very step, first
         pedals.mark(_stamped((k + 3) * PERIOD, body=b'pedals..'))  # one ahead of the loop: kept nowhere
         if k % 2:
             pedals.mark(own)                  # the recorder first, then the plant
-            pedals.note(own)
+            _note(pedals, own)
         else:
-            pedals.note(own)                  # the plant first
+            _note(pedals, own)                  # the plant first
             pedals.mark(own)
         if k != 20:                           # the recorder lost the command of 0.20 s
             command.mark(_stamped(k * PERIOD, body=b'command.'))
-        command.note(_stamped(k * PERIOD, body=b'command.'))
+        _note(command, _stamped(k * PERIOD, body=b'command.'))
     assert pedals.missing(1, 40) == [] and command.missing(1, 40) == [(20, 20)]
     assert not pedals._pending and not command._pending       # resolved as the plant took each step
 
@@ -77,8 +89,8 @@ def test_the_order_of_the_recorder_readers_does_not_matter():
     ledgers = completeness.lockstep_ledgers(PERIOD, 100)
     clock, state = ledgers[topics.CLOCK], ledgers[topics.PLANT_STATE]
     for k in range(1, 61):
-        clock.note(cdr.clock_bytes(k * PERIOD))
-        state.note(_stamped(k * PERIOD, body=b'state...'))
+        _note(clock, cdr.clock_bytes(k * PERIOD))
+        _note(state, _stamped(k * PERIOD, body=b'state...'))
     state.mark(_stamped(8 * PERIOD, body=b'stray...'))                # a stale stray of step 8 ...
     for k in range(1, 61):
         state.mark(_stamped(k * PERIOD, body=b'state...'))            # ... then the states, 7 re-sent among them
@@ -91,7 +103,7 @@ def test_missing_gives_the_runs_of_steps_not_seen():
     ledger = StepLedger(PERIOD, 1000)
     present = set(range(1, 1001)) - {1, 2, 17, 40, 41, 42, 999, 1000} - set(range(100, 300))
     for k in range(1, 1001):
-        ledger.note(_stamped(k * PERIOD))
+        _note(ledger, _stamped(k * PERIOD))
     for k in present:
         ledger.mark(_stamped(k * PERIOD))
     assert ledger.missing(1, 1000) == [(1, 2), (17, 17), (40, 42), (100, 299), (999, 1000)]
@@ -114,7 +126,7 @@ def test_the_losses_record_reads_back_and_a_hostile_one_never_raises():
     ledgers = {topic: StepLedger(PERIOD, 100) for topic in (topics.CLOCK, topics.PLANT_STATE)}
     for k in range(1, 101):
         _used_and_recorded(ledgers[topics.CLOCK], _stamped(k * PERIOD))
-        ledgers[topics.PLANT_STATE].note(_stamped(k * PERIOD))
+        _note(ledgers[topics.PLANT_STATE], _stamped(k * PERIOD))
         if k not in (30, 31, 77):
             ledgers[topics.PLANT_STATE].mark(_stamped(k * PERIOD))
     found = completeness.losses(ledgers, {topics.CLOCK: (1, 100), topics.PLANT_STATE: (1, 100)})

@@ -49,8 +49,9 @@ class StepLedger:
     """One lockstep topic over the control steps ``1 .. last_step``: the CRC-32 of the message the loop used
     at each step (:meth:`note`) and whether a message with those bytes was recorded (:meth:`mark`).
 
-    Both take a serialized message whose first field is a ``builtin_interfaces/Time`` (a header stamp, a
-    ``/clock`` value); a stamp off the step grid, beyond the run or unreadable is no step and is ignored.
+    :meth:`mark` takes a serialized message whose first field is a ``builtin_interfaces/Time`` (a header
+    stamp, a ``/clock`` value), :meth:`note` the same with the stamp the plant read or wrote; a stamp off
+    the step grid, beyond the run or unreadable is no step and is ignored.
     A message recorded before the plant has taken it -- pedals and command reach the recorder and the
     plant in either order -- waits in a small pending set until the plant notes its step; that is only
     kept for steps the plant has published a state for (``published``: the state's ledger), since the
@@ -82,10 +83,10 @@ class StepLedger:
         step, off_grid = divmod(sec * _NS_PER_S + nanosec, self.period_ns)
         return step if not off_grid and 0 < step <= self.last_step else None
 
-    def note(self, data) -> None:
-        """The plant used ``data`` as this topic's message of its step."""
-        step = self._step(data)
-        if step is None:
+    def note(self, ns: int, data) -> None:
+        """The plant used ``data``, stamped ``ns``, as this topic's message of that step."""
+        step, off_grid = divmod(ns, self.period_ns)
+        if off_grid or not 0 < step <= self.last_step:
             return
         crc = zlib.crc32(data)
         self._used[step] = crc
@@ -142,9 +143,9 @@ def lockstep_ledgers(period_ns: int, last_step: int) -> dict:
 
 
 def noting(ledgers: dict):
-    """``observer(topic, data)`` for the plant node: notes each lockstep message it uses in its ledger."""
-    def note(topic, data):
-        ledgers[topic].note(data)
+    """``observer(topic, ns, data)`` for the plant node: notes each lockstep message it uses in its ledger."""
+    def note(topic, ns, data):
+        ledgers[topic].note(ns, data)
     return note
 
 
