@@ -42,6 +42,7 @@ from dct_msgs_py import rows, topics
 
 from ..loop.runner import RunError
 from .flood import FLOOD_NODE, FLOOD_PEER_NODE, FLOOD_TOPICS, READY_LINE, VIA_PUBLISH, VIAS, own_messages
+from .rtps_injection import DATAGRAM_BYTES
 
 READY_TIMEOUT_S = 60.0
 
@@ -125,6 +126,16 @@ def start_flood(rate: float, duration_s: float, end_time_s: float, env=None, flo
             probe.destroy_node()
         raise
     return process, probe
+
+
+def udp_receive_buffer_errors():
+    """The machine's count of UDP datagrams dropped for a full socket receive buffer (Linux
+    ``/proc/net/snmp``, ``Udp: RcvbufErrors``), or None where it cannot be read."""
+    try:
+        lines = [line.split() for line in Path('/proc/net/snmp').read_text().splitlines() if line.startswith('Udp:')]
+        return int(lines[1][lines[0].index('RcvbufErrors')])
+    except (OSError, IndexError, ValueError):
+        return None
 
 
 def flood_result(process, timeout_s: float = 60.0) -> dict:
@@ -227,6 +238,7 @@ def main(argv=None) -> int:
             print(f'run {repeat + 1} without flood: {summary.steps} steps in {wall:.2f} s '
                   f'({summary.real_time_factor:.1f}x real time)', flush=True)
             flood_path = Path(folder) / f'flood_{repeat}.mcap'
+            dropped_before = udp_receive_buffer_errors()
             try:
                 summary, wall, result = run_once(args.scenario, args.end_time, flood_path, localhost_context,
                                                  (args.rate, args.duration, env, flood_topics, args.via))
@@ -234,6 +246,7 @@ def main(argv=None) -> int:
                 print(f'run {repeat + 1} with flood:    FAILED: {error}', flush=True)
                 identical = False
                 continue
+            dropped_after = udp_receive_buffer_errors()
             walls['flood'].append(wall)
             print(f'run {repeat + 1} with flood:    {summary.steps} steps in {wall:.2f} s '
                   f'({summary.real_time_factor:.1f}x real time)', flush=True)
@@ -256,6 +269,9 @@ def main(argv=None) -> int:
             print('  recorded per topic: ' + ', '.join(f'{t} {n}' for t, n in sorted(counts.items())))
             print('  flood messages the recorder took, per second of flood: ' + ', '.join(
                 f'{t} {(counts[t] - len(flooded[t])) / result["wall_s"]:.0f}' for t in flood_topics))
+            if dropped_before is not None and dropped_after is not None:
+                print(f'  UDP datagrams the kernel dropped for full receive buffers during the run: '
+                      f'{dropped_after - dropped_before} (each up to {DATAGRAM_BYTES} bytes of flood via rtps)')
             print('  own messages identical to the run without flood: '
                   + ', '.join(f'{t} {"yes" if ok else "NO"} ({len(flooded[t])})' for t, ok in same.items()))
             for node, values in refusal_counts(flood_path).items():
