@@ -143,3 +143,19 @@ def test_the_losses_record_reads_back_and_a_hostile_one_never_raises():
 def test_a_ledger_refuses_a_period_that_is_not_positive():
     with pytest.raises(ValueError, match='period_ns'):
         StepLedger(0, 10)
+
+
+def test_a_recorder_far_behind_is_checked_by_crc_with_bounded_memory(monkeypatch):
+    """Messages the recorder has not taken are held by reference only up to HELD_STEPS; older ones are
+    checked by their CRC-32, and a stray of such a step still counts for nothing."""
+    monkeypatch.setattr(completeness, 'HELD_STEPS', 4)
+    ledger = StepLedger(PERIOD, 100)
+    for k in range(1, 31):
+        _note(ledger, _stamped(k * PERIOD, body=b'state...'))
+    assert len(ledger._held) == 4                                      # steps 27..30; 1..26 by CRC
+    for k in range(1, 31):
+        ledger.mark(_stamped(k * PERIOD, body=b'stray...'))
+    assert ledger.missing(1, 30) == [(1, 30)]
+    for k in list(range(1, 13)) + list(range(14, 31)):               # the recorder lost step 13
+        ledger.mark(_stamped(k * PERIOD, body=b'state...'))
+    assert ledger.missing(1, 30) == [(13, 13)] and not ledger._held

@@ -11,7 +11,7 @@ flood of ~15,000 messages a second on ``/dct/plant/state`` alone cost one record
 one of its 30,000 states (``python -m dct_scenarios.bench.flood_bench --topics /dct/plant/state``).
 
 So the runner keeps, per lockstep topic, a :class:`StepLedger` over the run's control steps (stamp
-``k * period``): the plant notes the CRC-32 of the message it used at each step -- ``/clock`` and its state
+``k * period``): the plant notes the message it used at each step -- ``/clock`` and its state
 as it publishes them, the pedals and the command as it takes them -- and the recorder sets the step's bit
 when it records a message of that step with those very bytes. When the run has ended the runner compares
 the ledgers with what the loop did (:func:`expected_steps`): the plant published ``/clock`` and its state at
@@ -40,26 +40,34 @@ from dct_msgs_py import topics
 
 LOSSES_METADATA = 'dct_recorder_losses'
 RANGES_SHOWN = 20                # simulated-time ranges written per topic (the count is always whole)
+HELD_STEPS = 4096                # messages held by reference per topic before older ones are reduced to a CRC
 
 _STAMP = {1: struct.Struct('<iI'), 0: struct.Struct('>iI')}
 _NS_PER_S = 1_000_000_000
 
 
 class StepLedger:
-    """One lockstep topic over the control steps ``1 .. last_step``: the CRC-32 of the message the loop used
-    at each step (:meth:`note`) and whether a message with those bytes was recorded (:meth:`mark`).
+    """One lockstep topic over the control steps ``1 .. last_step``: the message the loop used at each step
+    (:meth:`note`) and whether a message with those bytes was recorded (:meth:`mark`).
 
     :meth:`mark` takes a serialized message whose first field is a ``builtin_interfaces/Time`` (a header
     stamp, a ``/clock`` value), :meth:`note` the same with the stamp the plant read or wrote; a stamp off
     the step grid, beyond the run or unreadable is no step and is ignored.
+
+    A noted message is held (a reference to its bytes, no copy) until the recorder records it, and then
+    compared byte for byte -- in one process the recorder mostly gets the very object the plant used, so
+    the comparison is an identity test. The recorder is normally a step or two behind; a message still
+    unrecorded when :data:`HELD_STEPS` newer ones are held is reduced to its CRC-32, so that a recorder far
+    behind, or one that lost messages, costs bounded memory (about ``HELD_STEPS`` messages plus
+    ``last_step * 4.25`` bytes).
     A message recorded before the plant has taken it -- pedals and command reach the recorder and the
-    plant in either order -- waits in a small pending set until the plant notes its step; that is only
+    plant in either order -- waits in a small pending list until the plant notes its step; that is only
     kept for steps the plant has published a state for (``published``: the state's ledger), since the
-    loop answers no other, so strays stamped ahead of the loop cost no memory. Memory: about
-    ``last_step * 4.25`` bytes.
+    loop answers no other, so strays stamped ahead of the loop cost no memory.
     """
 
-    __slots__ = ('period_ns', 'last_step', 'published', '_used', '_noted', '_recorded', '_pending', 'newest')
+    __slots__ = ('period_ns', 'last_step', 'published', 'newest', '_held', '_crc', '_noted', '_recorded',
+                 '_pending')
 
     def __init__(self, period_ns: int, last_step: int, published: StepLedger | None = None):
         if period_ns <= 0 or last_step < 0:
@@ -68,10 +76,11 @@ class StepLedger:
         self.last_step = last_step
         self.published = published
         self.newest = 0                  # the newest step noted
-        self._used = array('I', bytes(4 * (last_step + 1)))
+        self._held = {}                  # step: the bytes the loop used, not recorded yet (oldest first)
+        self._crc = array('I', bytes(4 * (last_step + 1)))   # CRC-32 of a message no longer held
         self._noted = bytearray(last_step // 8 + 1)
         self._recorded = bytearray(last_step // 8 + 1)
-        self._pending = {}               # step: {CRC-32 of the messages recorded before the step was noted}
+        self._pending = {}               # step: [messages recorded before the step was noted]
 
     def _step(self, data):
         if len(data) < 12 or data[0] != 0:
@@ -88,28 +97,39 @@ class StepLedger:
         step, off_grid = divmod(ns, self.period_ns)
         if off_grid or not 0 < step <= self.last_step:
             return
-        crc = zlib.crc32(data)
-        self._used[step] = crc
         self._noted[step >> 3] |= 1 << (step & 7)
         if step > self.newest:
             self.newest = step
         if self._pending:
-            if crc in self._pending.get(step, ()):
-                self._recorded[step >> 3] |= 1 << (step & 7)
+            recorded = data in self._pending.get(step, ())
             for waiting in [k for k in self._pending if k <= step]:
                 del self._pending[waiting]
+            if recorded:
+                self._recorded[step >> 3] |= 1 << (step & 7)
+                return
+        held = self._held
+        held[step] = data
+        if len(held) > HELD_STEPS:
+            oldest = next(iter(held))
+            self._crc[oldest] = zlib.crc32(held.pop(oldest))
 
     def mark(self, data) -> None:
         """The recorder recorded ``data`` on this topic."""
         step = self._step(data)
         if step is None:
             return
+        used = self._held.get(step)
+        if used is not None:
+            if used is data or used == data:
+                del self._held[step]
+                self._recorded[step >> 3] |= 1 << (step & 7)
+            return
         bit = 1 << (step & 7)
         if self._noted[step >> 3] & bit:
-            if zlib.crc32(data) == self._used[step]:
+            if not self._recorded[step >> 3] & bit and zlib.crc32(data) == self._crc[step]:
                 self._recorded[step >> 3] |= bit
         elif self.published is not None and step <= self.published.newest:
-            self._pending.setdefault(step, set()).add(zlib.crc32(data))
+            self._pending.setdefault(step, []).append(data)
 
     def has(self, step: int) -> bool:
         return 0 < step <= self.last_step and bool(self._recorded[step >> 3] & (1 << (step & 7)))
@@ -144,8 +164,10 @@ def lockstep_ledgers(period_ns: int, last_step: int) -> dict:
 
 def noting(ledgers: dict):
     """``observer(topic, ns, data)`` for the plant node: notes each lockstep message it uses in its ledger."""
+    notes = {topic: ledger.note for topic, ledger in ledgers.items()}
+
     def note(topic, ns, data):
-        ledgers[topic].note(ns, data)
+        notes[topic](ns, data)
     return note
 
 
