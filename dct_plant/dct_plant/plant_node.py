@@ -76,12 +76,15 @@ from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, r
 
 from .blas_kernel import unpinned_kernels
 from .model.parameters import ParameterError, load_parameters
-from .model.plant import DctPlant, InitialConditions, InputError
+from .model.plant import INPUT_FIELDS, DctPlant, InitialConditions, InputError
 from .state_message import plant_inputs
 
 NODE_NAME = 'dct_plant'
 MODES = ('lockstep', 'real_time')
 LOCKSTEP_INPUT_NAMES = ('pedals', 'command')
+# The plant inputs each message carries, checked on its own as it arrives (each field's range is its own).
+PEDAL_FIELDS = tuple(name for name in INPUT_FIELDS if name in conv.PEDAL_INPUT_FIELDS)
+COMMAND_FIELDS = tuple(name for name in INPUT_FIELDS if name in conv.COMMAND_INPUT_FIELDS)
 OK, WARN, ERROR, STALE = 0, 1, 2, 3
 RESEND_S = 1.0              # lockstep: re-send a state whose answers have not all come this long (wall)
 LONG_WAIT_S = 2.0           # lockstep: warn when a step waits this long for its answers (wall)
@@ -198,7 +201,6 @@ class PlantNode(Node):
                 raise PlantConfigurationError(f'parameter {name}: value {value!r} is not one of {allowed}')
         try:
             self.plant = DctPlant(self.params, initial)
-            self._check_inputs = self.plant.check_inputs
         except ValueError as error:
             raise PlantConfigurationError(f'initial conditions {initial}: {error}') from None
         self._read_live_parameters()
@@ -352,7 +354,7 @@ class PlantNode(Node):
         try:
             _ns, pedals = conv.pedals_from_bytes(data)
             if pedals != self.pedals:       # the last valid value needs no second check
-                self._check_inputs(plant_inputs(pedals, self._effective_command()))
+                self.plant.check_input_fields(pedals, PEDAL_FIELDS)
         except ValueError as error:
             self._reject('pedals', topics.PEDALS, ns, error)
         else:
@@ -375,7 +377,7 @@ class PlantNode(Node):
         try:
             _ns, command = self._read_command(data)
             if command != self.command:
-                self._check_inputs(plant_inputs(self.pedals, command))
+                self.plant.check_input_fields(command, COMMAND_FIELDS)
         except ValueError as error:
             self._reject('command', topics.TCU_COMMAND, ns, error)
         else:

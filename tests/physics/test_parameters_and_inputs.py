@@ -85,3 +85,22 @@ def test_a_bad_input_is_refused_and_the_previous_inputs_stay(field, value):
     assert plant.inputs is good
     plant.advance(0.5)
     assert all(math.isfinite(v) for v in (plant.state().engine_speed_radps, plant.state().output_torque_nm))
+
+
+def test_a_part_of_the_inputs_is_checked_on_its_own_from_any_object_with_those_fields():
+    """The plant node checks each message as it arrives: the pedals' fields on the decoded pedals, the
+    command's on the decoded command, naming the first bad field in the order of a whole check."""
+    from types import SimpleNamespace
+
+    plant = DctPlant()
+    pedals = SimpleNamespace(throttle=0.3, brake=0.0, grade_rad=0.02)
+    plant.check_input_fields(pedals, ('throttle', 'brake', 'grade_rad'))
+    pedals.brake, pedals.grade_rad = 1.5, math.nan
+    with pytest.raises(InputError, match=r'brake: value 1\.5 is outside'):
+        plant.check_input_fields(pedals, ('throttle', 'brake', 'grade_rad'))
+    plant.check_input_fields(pedals, ('throttle',))                  # only the fields asked for
+    command = SimpleNamespace(clutch1_pressure_pa=1.0e5, clutch2_pressure_pa=0.0, torque_reduction_nm=0.0,
+                              odd_gear_target=4, even_gear_target=2)
+    with pytest.raises(InputError, match=r'odd_gear_target: value 4 is not one of'):
+        plant.check_input_fields(command, ('clutch1_pressure_pa', 'clutch2_pressure_pa', 'torque_reduction_nm',
+                                           'odd_gear_target', 'even_gear_target'))

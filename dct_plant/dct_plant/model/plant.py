@@ -73,19 +73,42 @@ class PlantInputs:
 
     def validate(self, limits: dict[str, tuple[float, float]]) -> None:
         """Raise ``InputError`` naming the first field that is not finite or out of its range."""
-        for name, (low, high) in limits.items():
-            value = getattr(self, name)
-            if type(value) is float and low <= value <= high and math.isfinite(value):
-                continue                  # what every decoded message is: the checks below give the reason
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise InputError(f'{name}: expected a finite number, got {value!r}')
-            if not low <= value <= high:
-                raise InputError(f'{name}: value {value!r} is outside [{low}, {high}]')
-        for name, allowed in (('odd_gear_target', (NO_GEAR,) + ODD_GEARS),
-                              ('even_gear_target', (NO_GEAR,) + EVEN_GEARS)):
-            value = getattr(self, name)
-            if type(value) is bool or value not in allowed:
-                raise InputError(f'{name}: value {value!r} is not one of {allowed}')
+        check_input_fields(self, input_check_plan(INPUT_FIELDS, limits))
+
+
+# The order in which a check names the first bad field: the ranges, then the gears.
+INPUT_FIELDS = ('throttle', 'brake', 'clutch1_pressure_pa', 'clutch2_pressure_pa', 'torque_reduction_nm', 'grade_rad',
+                'odd_gear_target', 'even_gear_target')
+_ALLOWED_GEARS = {'odd_gear_target': (NO_GEAR,) + ODD_GEARS, 'even_gear_target': (NO_GEAR,) + EVEN_GEARS}
+
+
+def input_check_plan(names: tuple[str, ...], limits: dict[str, tuple[float, float]]) -> tuple:
+    """What :func:`check_input_fields` checks for the ``PlantInputs`` fields ``names``: ``(ranges, gears)``,
+    ``(name, low, high)`` of each numeric field (``limits``, :meth:`PlantInputs.limits`) and ``(name,
+    allowed)`` of each gear target, in the order of :data:`INPUT_FIELDS`."""
+    ordered = [name for name in INPUT_FIELDS if name in names]
+    return (tuple((name, *limits[name]) for name in ordered if name in limits),
+            tuple((name, _ALLOWED_GEARS[name]) for name in ordered if name not in limits))
+
+
+def check_input_fields(source, plan: tuple) -> None:
+    """Raise ``InputError`` naming the first field of ``plan`` (:func:`input_check_plan`) whose value on
+    ``source`` -- a ``PlantInputs`` or any object with those attributes, such as one decoded message -- is not
+    finite, out of its range or not an allowed gear. Each field's range is its own, so inputs merged from
+    checked parts are checked."""
+    ranges, gears = plan
+    for name, low, high in ranges:
+        value = getattr(source, name)
+        if type(value) is float and low <= value <= high and math.isfinite(value):
+            continue                  # what every decoded message is: the checks below give the reason
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InputError(f'{name}: expected a finite number, got {value!r}')
+        if not low <= value <= high:
+            raise InputError(f'{name}: value {value!r} is outside [{low}, {high}]')
+    for name, allowed in gears:
+        value = getattr(source, name)
+        if type(value) is bool or value not in allowed:
+            raise InputError(f'{name}: value {value!r} is not one of {allowed}')
 
 
 @dataclass(slots=True)
@@ -180,6 +203,7 @@ class DctPlant:
         self._final_drive = p.gearbox.final_drive_ratio
         self._inertia = self.drivetrain.inertia.tolist()
         self._limits = PlantInputs.limits(p)
+        self._check_plans = {INPUT_FIELDS: input_check_plan(INPUT_FIELDS, self._limits)}
         self.inputs = PlantInputs()
         self.faults = ActuatorFaults()
         self.reset(initial or InitialConditions())
@@ -244,7 +268,15 @@ class DctPlant:
 
     def check_inputs(self, inputs: PlantInputs) -> None:
         """Raise ``InputError`` naming the field and value if ``set_inputs`` would refuse ``inputs``."""
-        inputs.validate(self._limits)
+        check_input_fields(inputs, self._check_plans[INPUT_FIELDS])
+
+    def check_input_fields(self, source, names: tuple[str, ...]) -> None:
+        """:meth:`check_inputs` of the fields ``names`` only, read from ``source`` (see
+        :func:`check_input_fields`): a part of the inputs that arrives on its own."""
+        plan = self._check_plans.get(names)
+        if plan is None:
+            plan = self._check_plans[names] = input_check_plan(names, self._limits)
+        check_input_fields(source, plan)
 
     def set_inputs(self, inputs: PlantInputs) -> None:
         """Validate and take new inputs; on an error the previous inputs stay in force."""
