@@ -362,7 +362,8 @@ class DctPlant:
             tau[WHEELS] += t_wheel
             mats = self.drivetrain.step_matrices(topology, h)
             z = np.array(x + tau)
-            out_array = mats.stacked @ z
+            # ndarray.dot, not @: the same BLAS call (the same bits) with less dispatch, ~0.7 us a call.
+            out_array = mats.stacked.dot(z)
             out = out_array.tolist()
             broken = self._break_away(out[_CONSTRAINT0:mats.constraints_end], mats.constraint_names,
                                       wheel_capacity)
@@ -380,7 +381,7 @@ class DctPlant:
             return
         end = mats.constraints_end
         quadratics = mats.quadratics_start
-        damping, reaction = (out_array[quadratics:quadratics + 2 * _Z].reshape(2, _Z) @ z).tolist()
+        damping, reaction = out_array[quadratics:quadratics + 2 * _Z].reshape(2, _Z).dot(z).tolist()
         self._links_at_end = (topology, out[end:quadratics])
         speed_integral = out[_INTEGRAL0:_INTEGRAL0 + N_BODIES]
         self._book(engine_torque, t1, t2, t_wheel, road, (cone_odd, ratio_odd), (cone_even, ratio_even),
