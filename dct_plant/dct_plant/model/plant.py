@@ -191,6 +191,7 @@ class DctPlant:
         self.params = params if params is not None else load_parameters()
         p = self.params
         self.step_s = p.integrator.step_s
+        self._steps_in = {}                 # the last duration advanced by: its number of physics steps
         self._refinement = p.integrator.lock_refinement
         self.drivetrain = drivetrain_for(p)
         self.engine = engine if engine is not None else Engine(p.engine)
@@ -306,9 +307,12 @@ class DctPlant:
 
     def advance(self, duration_s: float) -> None:
         """Advance by ``duration_s``, a whole number of physics steps."""
-        steps = round(duration_s / self.step_s)
-        if steps < 1 or abs(steps * self.step_s - duration_s) > 1e-9 * max(duration_s, 1.0):
-            raise ValueError(f'duration_s: value {duration_s!r} is not a whole number of {self.step_s} s steps')
+        steps = self._steps_in.get(duration_s)     # a loop advances by the same duration every time
+        if steps is None:
+            steps = round(duration_s / self.step_s)
+            if steps < 1 or abs(steps * self.step_s - duration_s) > 1e-9 * max(duration_s, 1.0):
+                raise ValueError(f'duration_s: value {duration_s!r} is not a whole number of {self.step_s} s steps')
+            self._steps_in = {duration_s: steps}
         for _ in range(steps):
             self._step(self.step_s, self._refinement)
 
