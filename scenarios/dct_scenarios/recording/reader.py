@@ -436,11 +436,14 @@ def _indexed_messages(body, index):
 
 
 # ------------------------------------------------------------------------- DiagnosticArray
-def decode_diagnostic_array(data):
+def decode_diagnostic_array(data, only=None):
     """(stamp_ns, [(level, name, message, hardware_id, {key: value})]) of a raw DiagnosticArray.
 
-    One loop over the strings, inlined: a recording of the whole WLTC has 2,956 TCU statuses of 25
-    key-values each, and a helper call per string was most of their decoding time."""
+    ``only``: ``{status name: keys}`` -- of a status of that name only those keys are decoded (the others are
+    skipped unread), of every other status all of them. One loop over the strings, inlined: a recording of
+    the whole WLTC has 2,956 TCU statuses of 25 key-values each, and a helper call per string was most of
+    their decoding time; reading the three keys :func:`read_recording` holds of each, not all 25, takes a
+    third of the time again."""
     order = _endian(data, 'DiagnosticArray')
     data = bytes(data)
     u32 = struct.Struct(order + 'I').unpack_from
@@ -448,6 +451,7 @@ def decode_diagnostic_array(data):
     at = _skip_frame_id(data, order)
     (n_status,) = u32(data, at)
     at += 4
+    wanted_of = {name: {key.encode(): key for key in keys} for name, keys in (only or {}).items()}
     statuses = []
     for _ in range(n_status):
         level = data[at]
@@ -462,14 +466,20 @@ def decode_diagnostic_array(data):
         (n_values,) = u32(data, at)
         at += 4
         values = {}
+        wanted = wanted_of.get(texts[0])
         for _value in range(n_values):
             at += (-(at - 4)) % 4
             (length,) = u32(data, at)
-            key = data[at + 4:at + 3 + length].decode('utf-8', 'replace')
+            raw_key = data[at + 4:at + 3 + length]
             at += 4 + length
             at += (-(at - 4)) % 4
             (length,) = u32(data, at)
-            values[key] = data[at + 4:at + 3 + length].decode('utf-8', 'replace')
+            if wanted is None:
+                values[raw_key.decode('utf-8', 'replace')] = data[at + 4:at + 3 + length].decode('utf-8', 'replace')
+            else:
+                key = wanted.get(raw_key)
+                if key is not None:
+                    values[key] = data[at + 4:at + 3 + length].decode('utf-8', 'replace')
             at += 4 + length
         statuses.append((level, *texts, values))
     return sec * 1_000_000_000 + nsec, statuses
@@ -700,7 +710,8 @@ def read_recording(path) -> Recording:
     held = {key: ([], []) for key in STATUS_KEYS_HELD}     # key -> (step indices, values) in time order
     shift_records, launch_records = [], []
     try:
-        decoded = sorted((decode_diagnostic_array(d) for d in status_messages), key=lambda x: x[0])
+        only = {rows.TCU_STATUS_NAME: STATUS_KEYS_HELD}
+        decoded = sorted((decode_diagnostic_array(d, only) for d in status_messages), key=lambda x: x[0])
     except (struct.error, IndexError) as error:
         raise RecordingError(f'{path}: malformed {topics.TCU_STATUS} message ({error})') from error
     for stamp, statuses in decoded:
