@@ -207,6 +207,29 @@ def plant_state_arrays(state) -> tuple:
     return _STATE_POSITIONS(source), _STATE_VELOCITIES(source), _STATE_EFFORTS(source)
 
 
+def state_arrays_reader(names: tuple):
+    """``read(values) -> (position, velocity, effort)``: the values of the rows (``rows.PLANT_STATE_ROWS``) of
+    one flat tuple of plant-state values, those named by ``names`` (attribute paths of a plant state, as in
+    ``rows.PLANT_STATE_LAYOUT``: ``'engine_speed_radps'``, ``'sleeve_positions[0]'``, ``'energy.stored_j'``),
+    in that order. For a plant that hands its state over as such a tuple every step: the same three tuples
+    as :func:`plant_state_arrays`, without an object per state. RuntimeError when a path of the layout is
+    not among ``names``."""
+    index = {name: i for i, name in enumerate(names)}
+    missing = sorted({path for _row, *paths in R.PLANT_STATE_LAYOUT for path in paths
+                      if path is not None and path not in index})
+    if missing:
+        raise RuntimeError(f'state_arrays_reader: the layout needs values the names lack: {missing}')
+    zero = len(names)                 # the 0.0 appended to the values: the slots no path fills
+    positions, velocities, efforts = (
+        itemgetter(*[zero if entry[1 + slot] is None else index[entry[1 + slot]] for entry in R.PLANT_STATE_LAYOUT])
+        for slot in range(3))
+
+    def read(values) -> tuple:
+        source = (*values, 0.0)
+        return positions(source), velocities(source), efforts(source)
+    return read
+
+
 def plant_state_to_joint_state(state, stamp_ns: int, msg=None):
     """PlantState -> ``sensor_msgs/JointState`` stamped ``stamp_ns`` (fills ``msg`` when given)."""
     return _joint_state(_STATE_ROWS_LIST, plant_state_arrays(state), stamp_ns, msg)

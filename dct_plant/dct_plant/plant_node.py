@@ -76,12 +76,13 @@ from dct_msgs_py.node_support import configure_or_destroy, declare_parameters, r
 
 from .blas_kernel import unpinned_kernels
 from .model.parameters import ParameterError, load_parameters
-from .model.plant import INPUT_FIELDS, DctPlant, InitialConditions, InputError
-from .state_message import plant_inputs
+from .model.plant import INPUT_FIELDS, STATE_VALUE_NAMES, DctPlant, InitialConditions, InputError, PlantState
+from .state_message import plant_inputs, state_arrays
 
 NODE_NAME = 'dct_plant'
 MODES = ('lockstep', 'real_time')
 LOCKSTEP_INPUT_NAMES = ('pedals', 'command')
+_STALLED, _ENGINE_SPEED = STATE_VALUE_NAMES.index('engine_stalled'), STATE_VALUE_NAMES.index('engine_speed_radps')
 # The plant inputs each message carries, checked on its own as it arrives (each field's range is its own).
 PEDAL_FIELDS = tuple(name for name in INPUT_FIELDS if name in conv.PEDAL_INPUT_FIELDS)
 COMMAND_FIELDS = tuple(name for name in INPUT_FIELDS if name in conv.COMMAND_INPUT_FIELDS)
@@ -271,7 +272,7 @@ class PlantNode(Node):
         self._set_plant_inputs()
         self.plant.advance(self.period_s)
         self.steps = 1
-        self._state = self.plant.state()
+        self._values = self.plant.state_values()
 
         self._tick_timer = None
         if self.mode == 'real_time':
@@ -327,9 +328,9 @@ class PlantNode(Node):
         return self._effective_command()
 
     @property
-    def state(self):
+    def state(self) -> PlantState:
         """The PlantState of the current step."""
-        return self._state
+        return PlantState.from_values(self._values)
 
     # ------------------------------------------------------------------------------ inputs
     def observe_lockstep(self, observer) -> None:
@@ -457,16 +458,16 @@ class PlantNode(Node):
         """Advance one control period on the current inputs and publish the new step."""
         self._set_plant_inputs()
         if self.before_step is not None:
-            self.before_step(self.plant, self._state)
+            self.before_step(self.plant, self.state)
         self.plant.advance(self.period_s)
         self.steps += 1
-        self._state = self.plant.state()
+        self._values = self.plant.state_values()
         self._publish_step()
 
     def _publish_step(self):
         ns = self.time_ns
-        state = self._state
-        arrays = conv.plant_state_arrays(state)
+        values = self._values
+        arrays = state_arrays(values)
         if not self._finite(arrays):
             return
         self._clock_bytes = cdr.clock_bytes(ns)
@@ -480,12 +481,13 @@ class PlantNode(Node):
         self._published_wall = time.monotonic()
         if self._long_wait_warned:
             self._clear_long_wait()
-        if state.engine_stalled != self._stalled:
-            self._stalled = state.engine_stalled
+        if values[_STALLED] != self._stalled:
+            self._stalled = values[_STALLED]
             if self._stalled:
-                text = f'engine stalled at t = {conv.ns_to_seconds(ns):.3f} s ({state.engine_speed_radps:.1f} rad/s)'
+                speed = values[_ENGINE_SPEED]
+                text = f'engine stalled at t = {conv.ns_to_seconds(ns):.3f} s ({speed:.1f} rad/s)'
                 self.get_logger().error(text)
-                self._set_status(rows.DIAG_PLANT_ENGINE, ERROR, text, {'engine_speed_radps': state.engine_speed_radps})
+                self._set_status(rows.DIAG_PLANT_ENGINE, ERROR, text, {'engine_speed_radps': speed})
             else:
                 self._set_status(rows.DIAG_PLANT_ENGINE, OK, 'engine running')
         if self.steps % self._heartbeat_steps == 0:
@@ -637,7 +639,7 @@ class PlantNode(Node):
             'rejected_pedals': self.rejected['pedals'], 'rejected_command': self.rejected['command'],
             **dict(self.admission['pedals'].key_values()), **dict(self.admission['command'].key_values()),
             'watchdog_tripped': self._watchdog_tripped, 'engine_stalled': self._stalled,
-            'energy_residual_ratio': f'{self._state.energy.residual_ratio:.3e}',
+            'energy_residual_ratio': f'{self.state.energy.residual_ratio:.3e}',
         })
         text = message or ('ok' if level == OK else 'see the dct_plant: statuses')
         return conv.diagnostic_status(rows.DIAG_PLANT, level, text, values, hardware_id=rows.PLANT_HARDWARE_ID)

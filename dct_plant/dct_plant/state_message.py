@@ -8,6 +8,8 @@ The contract (:mod:`dct_msgs_py.rows`, :mod:`dct_msgs_py.conversions`) owns the 
 * :func:`joint_state_to_plant_state`: a ``/dct/plant/state`` JointState -> ``PlantState``, every field
   including the energy ledger exactly as published (``ValueError`` naming the row for a missing or
   duplicated row, a wrong array length, a NaN or infinity, a non-integer code);
+* :data:`state_arrays`: ``DctPlant.state_values()`` -> the values of the rows, slot by slot, as the plant
+  node publishes them every step (no ``PlantState`` built);
 * :func:`plant_inputs`: the pedals and the TCU command of one step -> ``PlantInputs`` (not validated:
   ``PlantInputs.validate`` checks the ranges, which are the plant's parameters).
 
@@ -21,10 +23,13 @@ import dataclasses
 
 from dct_msgs_py import rows as R
 from dct_msgs_py.conversions import (Pedals, TcuCommand, as_bool, as_int, carried_state_fields, layout_position,
-                                     plant_state_row_values)
+                                     plant_state_row_values, state_arrays_reader)
 
 from .model.energy_ledger import EnergyLedger
-from .model.plant import PlantInputs, PlantState
+from .model.plant import STATE_VALUE_NAMES, PlantInputs, PlantState
+
+# DctPlant.state_values() -> the (position, velocity, effort) values of /dct/plant/state's rows.
+state_arrays = state_arrays_reader(STATE_VALUE_NAMES)
 
 _FLOAT, _INT, _BOOL, _FLOAT_TUPLE, _INT_TUPLE, _LEDGER = range(6)
 _decode_plan_cache = []

@@ -189,3 +189,24 @@ def test_the_fast_paths_give_the_bytes_and_values_of_the_general_ones():
             30_000_000, *conv.tcu_command_arrays(command))
     with pytest.raises(ValueError, match='selector'):
         conv.pedals_bytes(conv.Pedals(selector='X'), 10)
+
+
+def test_the_plant_nodes_flat_state_gives_the_rows_of_the_state_object():
+    """The plant node publishes DctPlant.state_values() through state_arrays, not a PlantState: the same
+    values in every slot of every row as the object's own encoding, over a drive that locks, shifts and
+    brakes; a layout path the names lack is refused."""
+    from dct_plant.model.plant import STATE_VALUE_NAMES, DctPlant, PlantInputs, PlantState
+    from dct_plant.state_message import state_arrays
+
+    plant = DctPlant()
+    for k in range(400):
+        plant.set_inputs(PlantInputs(throttle=0.4 if k < 250 else 0.0, brake=0.0 if k < 250 else 0.6,
+                                     clutch1_pressure_pa=min(k * 4000.0, 6.0e5), odd_gear_target=1,
+                                     even_gear_target=2))
+        plant.advance(0.01)
+        values = plant.state_values()
+        assert state_arrays(values) == conv.plant_state_arrays(plant.state())
+        assert conv.plant_state_arrays(PlantState.from_values(values)) == state_arrays(values)
+    assert plant.state().clutch1_state == 2                         # the drive did lock the clutch
+    with pytest.raises(RuntimeError, match='energy.stored_j'):
+        conv.state_arrays_reader(tuple(n for n in STATE_VALUE_NAMES if n != 'energy.stored_j'))

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from operator import attrgetter
 
 import numpy as np
 
@@ -32,7 +33,7 @@ from .actuator_faults import ActuatorFaults, faulty_pressure
 from .energy_ledger import EnergyLedger
 from .engine import Engine
 from .friction_clutch import FrictionClutch, sliding_direction
-from .gear_selector import EVEN_GEARS, ODD_GEARS, GearSelector
+from .gear_selector import EVEN_GEARS, ODD_GEARS, SLEEVE_GEARS, GearSelector
 from .parameters import PlantParameters, load_parameters
 from .road_load import RoadLoad
 from .synchronizer import NO_GEAR
@@ -151,6 +152,13 @@ class PlantState:
     fuel_cut: bool
     engine_stalled: bool
     energy: EnergyLedger = field(repr=False)
+
+    @classmethod
+    def from_values(cls, values: tuple) -> 'PlantState':
+        """The state of a flat tuple of :data:`STATE_VALUE_NAMES` (``DctPlant.state_values``)."""
+        sleeves = values[_SLEEVES_AT:_SLEEVES_AT + 2 * _N_SLEEVES]
+        return cls(*values[:_SLEEVES_AT], sleeves[:_N_SLEEVES], sleeves[_N_SLEEVES:],
+                   *values[_SLEEVES_AT + 2 * _N_SLEEVES:_LEDGER_AT], EnergyLedger(*values[_LEDGER_AT:]))
 
     @property
     def engaged_gear(self) -> int:
@@ -531,6 +539,13 @@ class DctPlant:
         return dict(zip(mats.constraint_names, torques))
 
     def state(self) -> PlantState:
+        """The present sample of the plant (:meth:`state_values` as a :class:`PlantState`)."""
+        return PlantState.from_values(self.state_values())
+
+    def state_values(self) -> tuple:
+        """The present sample of the plant as one flat tuple, the values named by :data:`STATE_VALUE_NAMES`
+        in that order: what a node that publishes the state every step reads, without building the objects
+        of a :class:`PlantState` (``PlantState.from_values`` makes one of it)."""
         x, dt = self._x, self.drivetrain
         links = self.link_torques()
         slip1, slip2 = x[_I] - x[_H], x[_I] - x[_S]
@@ -539,28 +554,32 @@ class DctPlant:
         inputs = self.inputs
         engine_torque = self.engine.torque(inputs.throttle, x[_E], self._torque_reduction(inputs))
         output_torque = dt.output_shaft.torque(x[TWIST_OUT], x[_O], x[_W])
-        return PlantState(
-            time_s=self.time_s,
-            engine_speed_radps=x[_E], input_shaft_speed_radps=x[_I], hollow_shaft_speed_radps=x[_H],
-            solid_shaft_speed_radps=x[_S], output_speed_radps=x[_O], wheel_speed_radps=x[_W],
-            block_speed_radps=x[_M], block_angle_rad=x[BLOCK_ANGLE], input_shaft_twist_rad=x[TWIST_IN],
-            output_shaft_twist_rad=x[TWIST_OUT],
-            engine_torque_nm=engine_torque,
-            input_shaft_torque_nm=dt.input_shaft.torque(x[TWIST_IN], x[_E], x[_I]),
-            output_torque_nm=output_torque,
-            mount_torque_nm=dt.mount.torque(x[BLOCK_ANGLE], x[_M], 0.0),
-            clutch1_pressure_pa=self.clutch1.pressure_pa, clutch2_pressure_pa=self.clutch2.pressure_pa,
-            clutch1_slip_radps=slip1, clutch2_slip_radps=slip2,
-            clutch1_torque_nm=t1, clutch2_torque_nm=t2,
-            clutch1_state=int(self.clutch1.state), clutch2_state=int(self.clutch2.state),
-            odd_gear_engaged=self.selector.engaged['odd'],
-            even_gear_engaged=self.selector.engaged['even'],
-            sleeve_positions=self.selector.positions, sleeve_phases=self.selector.phases,
-            vehicle_speed_mps=x[_W] * self._rd, vehicle_accel_mps2=self._accel, distance_m=self._distance,
-            tractive_force_n=output_torque / self._rd, wheels_held=self._wheels_held,
-            effective_throttle=self.engine.effective_throttle, fuel_cut=self.engine.fuel_cut,
-            engine_stalled=self.engine.stalled, energy=self.ledger.snapshot(self.stored_energy()),
+        selector, engine = self.selector, self.engine
+        return (
+            self.time_s,
+            x[_E], x[_I], x[_H], x[_S], x[_O], x[_W], x[_M],       # the body speeds: engine .. block
+            x[BLOCK_ANGLE], x[TWIST_IN], x[TWIST_OUT],
+            engine_torque, dt.input_shaft.torque(x[TWIST_IN], x[_E], x[_I]), output_torque,
+            dt.mount.torque(x[BLOCK_ANGLE], x[_M], 0.0),
+            self.clutch1.pressure_pa, self.clutch2.pressure_pa, slip1, slip2, t1, t2,
+            int(self.clutch1.state), int(self.clutch2.state), selector.engaged['odd'], selector.engaged['even'],
+            *selector.positions, *selector.phases,
+            x[_W] * self._rd, self._accel, self._distance, output_torque / self._rd, self._wheels_held,
+            engine.effective_throttle, engine.fuel_cut, engine.stalled,
+            *_LEDGER_BOOKED(self.ledger), self.stored_energy(),
         )
 
 
 STATE_FIELDS = tuple(f.name for f in fields(PlantState) if f.name != 'energy')
+_LEDGER_FIELDS = tuple(f.name for f in fields(EnergyLedger))
+_LEDGER_BOOKED = attrgetter(*_LEDGER_FIELDS[:-1])      # all but stored_j, which a sample takes afresh
+_N_SLEEVES = len(SLEEVE_GEARS)
+# The names of state_values(), as attribute paths of a PlantState.
+STATE_VALUE_NAMES = (
+    *STATE_FIELDS[:STATE_FIELDS.index('sleeve_positions')],
+    *(f'sleeve_positions[{i}]' for i in range(_N_SLEEVES)), *(f'sleeve_phases[{i}]' for i in range(_N_SLEEVES)),
+    *STATE_FIELDS[STATE_FIELDS.index('sleeve_phases') + 1:],
+    *(f'energy.{name}' for name in _LEDGER_FIELDS),
+)
+_SLEEVES_AT = STATE_FIELDS.index('sleeve_positions')
+_LEDGER_AT = len(STATE_VALUE_NAMES) - len(_LEDGER_FIELDS)

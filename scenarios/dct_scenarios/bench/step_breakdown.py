@@ -12,8 +12,8 @@ clock stands still and the call's runs, so every microsecond of the run goes to 
     (``messaging_dispatch``), and the nodes' publish calls (``messaging_publish``: rclpy and the
     middleware's write).
 ``core``
-    The core calls: ``plant_advance`` (``DctPlant.advance``), ``plant_state`` (``DctPlant.state``, building
-    the state object), ``tcu_step`` (``Tcu.step``), ``driver`` (the scenario's time series,
+    The core calls: ``plant_advance`` (``DctPlant.advance``), ``plant_state`` (``DctPlant.state_values``, reading
+    the state out of the core as one flat tuple), ``tcu_step`` (``Tcu.step``), ``driver`` (the scenario's time series,
     ``Scenario.pedals_at``, and the driver model, ``Driver.step``) and ``recorder_write``
     (``McapRecorder.write``: batching and handing over to the writer process).
 ``node_shells``
@@ -124,7 +124,7 @@ class StepBreakdown:
                 publisher.publish = wrap(PUBLISH, publisher.publish)
         plant = nodes['plant']
         plant.plant.advance = wrap('plant_advance', plant.plant.advance)
-        plant.plant.state = wrap('plant_state', plant.plant.state)
+        plant.plant.state_values = wrap('plant_state', plant.plant.state_values)
         tcu = nodes.get('tcu')
         if tcu is not None and hasattr(tcu, 'tcu'):
             tcu.tcu.step = wrap('tcu_step', tcu.tcu.step)
