@@ -654,8 +654,11 @@ def read_recording(path) -> Recording:
             if target is status_messages:
                 status_messages.extend(bytes(body[a:a + n]) for a, n in zip(starts.tolist(), sizes.tolist()))
             elif (sizes == sizes[0]).all():
-                # rows of a no-copy window view: one copy of each message, no index array per byte
-                windows = np.lib.stride_tricks.sliding_window_view(u8, int(sizes[0]))
+                # rows of a no-copy window view: one copy of each message, no index array per byte (as_strided
+                # itself: sliding_window_view checks its arguments for ~30 us a call, some 2,000 calls a file)
+                size = int(sizes[0])
+                windows = np.lib.stride_tricks.as_strided(u8, shape=(len(u8) - size + 1, size),
+                                                          strides=(u8.strides[0], u8.strides[0]), writeable=False)
                 target.take_block(windows[starts])
             else:
                 target.pending.extend(body[a:a + n] for a, n in zip(starts.tolist(), sizes.tolist()))
