@@ -16,7 +16,7 @@ from dct_scenarios.loop.runner import RunError, TcuUnavailableError, run_scenari
 from dct_scenarios.scenario.loader import list_scenarios
 
 from .recordings import by_topic_bytes, read_with_rosbags
-from .standin_tcu import StandInTcu
+from .standin_tcu import StandInTcu, command_for
 
 PERIOD = 10_000_000
 LOCKSTEP = (topics.CLOCK, topics.PLANT_STATE, topics.PEDALS, topics.TCU_COMMAND)
@@ -286,3 +286,56 @@ def test_a_log_level_for_the_run_does_not_outlive_it(short_drive):
     before = rclpy.logging.get_logger_level('')
     run_scenario(short_drive, None, tcu_factory=StandInTcu, log_level='error', plant_overrides={'end_time_s': 0.05})
     assert rclpy.logging.get_logger_level('') == before
+
+
+def test_a_quiet_loop_stalls_after_the_timeout_a_flooded_one_after_six_times_as_long():
+    """A dead peer leaves the loop quiet; a flood keeps the nodes refusing strays while their readers drop
+    the loop's own messages with them, and the loop goes on when it stops (the plant re-sends)."""
+    from dct_scenarios.loop.runner import FLOODED_STALL_FACTOR, StallWatch
+
+    quiet = StallWatch(10.0, now=0.0, steps=5, refused=0)
+    assert quiet.update(9.9, 5, 0) is None
+    assert quiet.update(10.1, 5, 0) == 0                              # no step, nothing refused: stalled
+    steady = StallWatch(10.0, now=0.0, steps=5, refused=0)
+    for second in range(1, 100):
+        assert steady.update(float(second), 5 + second, 0) is None    # stepping: never a stall
+    flooded = StallWatch(10.0, now=0.0, steps=5, refused=0)
+    refused = 0
+    for tenth in range(1, 10 * 10 * FLOODED_STALL_FACTOR):
+        refused += 2000
+        assert flooded.update(tenth / 10, 5, refused) is None        # strays refused: not yet
+    assert flooded.update(10.0 * FLOODED_STALL_FACTOR + 0.1, 5, refused + 2000) == refused + 2000
+    after = StallWatch(10.0, now=0.0, steps=5, refused=0)
+    assert after.update(8.0, 5, 500) is None                          # a flood, then quiet ...
+    assert after.update(17.9, 5, 500) is None
+    assert after.update(18.1, 5, 500) == 500                          # ... 10 s after its last stray
+    assert after.stalled_for(18.1) == 18.1
+
+
+class FloodedTcu(StandInTcu):
+    """Lost on a flooded bus for its first 1.5 s (wall): it takes no state and the bus carries strays -- a
+    command stamped 0 every 20 ms, which the plant refuses. Then it answers as ever."""
+
+    SILENT_S = 1.5
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._until = time.monotonic() + self.SILENT_S
+        self._stray = conv.tcu_command_bytes(command_for(0.0), 0)
+        self.create_timer(0.02, self._flood)
+
+    def _flood(self):
+        if time.monotonic() < self._until:
+            self.command_pub.publish(self._stray)
+
+    def _on_state(self, data):
+        if time.monotonic() >= self._until:
+            super()._on_state(data)
+
+
+def test_a_flooded_lockstep_goes_on_when_the_flood_stops(ros_context, short_drive, tmp_path):
+    """With a stall timeout of 0.5 s, 1.5 s without a step is a stall only when the loop is quiet: here its
+    nodes refuse strays all along, the plant re-sends its unanswered state, and the run ends as ever."""
+    summary = run_scenario(short_drive, tmp_path / 'flooded.mcap', tcu_factory=FloodedTcu, context=ros_context,
+                           stall_timeout_s=0.5)
+    assert summary.sim_time_s == pytest.approx(0.8) and summary.wall_time_s > FloodedTcu.SILENT_S

@@ -72,7 +72,8 @@ RUN_PARAMETERS_METADATA = 'dct_run_parameters'
 TCU_PARAMETERS = ('profile', 'mode')
 PROGRESS_PERIOD_S = 0.5
 TICK_S = 0.1                     # the runner looks at progress, stalls and Ctrl-C this often (wall)
-STALL_TIMEOUT_S = 10.0
+STALL_TIMEOUT_S = 10.0           # no step and no stray message refused for this long (wall): a stall
+FLOODED_STALL_FACTOR = 6         # no step while the nodes keep refusing strays: a flood, given this many times as long
 DRAIN_QUIET_S = 0.1
 DRAIN_MAX_S = 3.0
 LOCKED, SLIPPING = 2, 1
@@ -554,16 +555,58 @@ def missing_external_tcu(plant, driver, local_pedals_subscribers) -> list[str]:
     return missing
 
 
+class StallWatch:
+    """When a lockstep that makes no step counts as stalled.
+
+    A peer that has died leaves the loop quiet: after ``timeout_s`` (wall) with no step and no message
+    refused, it is a stall. A flood is not quiet: its strays are refused by the nodes, but with them the
+    nodes' readers may drop the loop's own messages, and the plant re-sends its state once a second until
+    one gets through -- the loop goes on when the flood stops. While stray messages keep being refused
+    (any reason but ``duplicate``, which the loop's own re-sent answers give), the stall is declared only
+    after :data:`FLOODED_STALL_FACTOR` times ``timeout_s``. ``update`` returns None, or how many strays were
+    refused since the last step once it is a stall.
+    """
+
+    def __init__(self, timeout_s: float, now: float, steps: int, refused: int):
+        self.timeout_s = timeout_s
+        self._steps, self._refused = steps, refused
+        self._last_step = self._last_refusal = now
+        self.refused_since_step = 0
+
+    def update(self, now: float, steps: int, refused: int):
+        if steps != self._steps:
+            self._steps, self._last_step = steps, now
+            self.refused_since_step = 0
+        if refused != self._refused:
+            self.refused_since_step += refused - self._refused
+            self._refused, self._last_refusal = refused, now
+        quiet_for = now - max(self._last_step, self._last_refusal)
+        if quiet_for > self.timeout_s or now - self._last_step > FLOODED_STALL_FACTOR * self.timeout_s:
+            return self.refused_since_step
+        return None
+
+    def stalled_for(self, now: float) -> float:
+        return now - self._last_step
+
+
+def _strays_refused(plant, driver) -> int:
+    """The messages the plant (pedals, command) and the scenario node (state) have refused for a reason a
+    stray gives: every reason but ``duplicate``."""
+    from dct_msgs_py.admission import DUPLICATE
+
+    counters = [admit.counts for admit in plant.admission.values()] + [driver.admission.counts]
+    return sum(count for counts in counters for reason, count in counts.items() if reason != DUPLICATE)
+
+
 def _spin_to_end(executor, carrier, waker, plant, driver, scenario, start, progress, stall_timeout_s,
                  stop_requested, external_wait_s=None, external_pedals=0):
-    last_steps, last_change = plant.steps, start
+    watch = StallWatch(stall_timeout_s, start, plant.steps, _strays_refused(plant, driver))
     next_progress = start + PROGRESS_PERIOD_S
     while not plant.done and not stop_requested():
         carrier.spin(executor, waker)
         now = time.monotonic()
-        if plant.steps != last_steps:
-            last_steps, last_change = plant.steps, now
-        elif external_wait_s is not None and not plant.started:
+        strays = watch.update(now, plant.steps, _strays_refused(plant, driver))
+        if external_wait_s is not None and not plant.started:
             if now - start > external_wait_s:
                 raise RunError(
                     f'no external TCU within {external_wait_s:.1f} s on ROS_DOMAIN_ID '
@@ -571,7 +614,7 @@ def _spin_to_end(executor, carrier, waker, plant, driver, scenario, start, progr
                     f'{os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "")}): missing '
                     + ', '.join(missing_external_tcu(plant, driver, external_pedals))
                     + ' (RELIABLE, VOLATILE; see docs/protocol.md)')
-        elif now - last_change > stall_timeout_s:
+        elif strays is not None:
             t = plant.time_ns / 1e9
             if not plant.started:
                 what = 'the plant never started: its peers (state subscribers, pedals and command publishers) ' \
@@ -580,7 +623,8 @@ def _spin_to_end(executor, carrier, waker, plant, driver, scenario, start, progr
                 what = 'no pedals from the scenario node'
             else:
                 what = 'no command from the TCU' + (' process' if external_wait_s is not None else ' node')
-            raise RunError(f'lockstep stalled at t = {t:.3f} s for {now - last_change:.1f} s: {what}')
+            flooded = f' while its nodes refused {strays} stray messages' if strays else ''
+            raise RunError(f'lockstep stalled at t = {t:.3f} s for {watch.stalled_for(now):.1f} s{flooded}: {what}')
         if progress is not None and now >= next_progress and not plant.done:
             progress(plant.time_ns / 1e9, scenario.end_time_s, now - start)
             next_progress = now + PROGRESS_PERIOD_S
