@@ -313,29 +313,32 @@ def test_a_quiet_loop_stalls_after_the_timeout_a_flooded_one_after_six_times_as_
 
 
 class FloodedTcu(StandInTcu):
-    """Lost on a flooded bus for its first 1.5 s (wall): it takes no state and the bus carries strays -- a
-    command stamped 0 every 20 ms, which the plant refuses. Then it answers as ever."""
+    """Lost on a flooded bus: for 2 s (wall) from the first state it sees it takes no state, and until its
+    first answer the bus carries strays -- a command stamped 0 every 20 ms, which the plant refuses. Then it
+    answers as ever (the plant re-sends its unanswered state once a second)."""
 
-    SILENT_S = 1.5
+    SILENT_S = 2.0
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._until = time.monotonic() + self.SILENT_S
+        self._until = None
         self._stray = conv.tcu_command_bytes(command_for(0.0), 0)
         self.create_timer(0.02, self._flood)
 
     def _flood(self):
-        if time.monotonic() < self._until:
+        if self.answered == 0:
             self.command_pub.publish(self._stray)
 
     def _on_state(self, data):
+        if self._until is None:
+            self._until = time.monotonic() + self.SILENT_S
         if time.monotonic() >= self._until:
             super()._on_state(data)
 
 
 def test_a_flooded_lockstep_goes_on_when_the_flood_stops(ros_context, short_drive, tmp_path):
-    """With a stall timeout of 0.5 s, 1.5 s without a step is a stall only when the loop is quiet: here its
+    """With a stall timeout of 1 s, 2-3 s without a step is a stall only when the loop is quiet: here its
     nodes refuse strays all along, the plant re-sends its unanswered state, and the run ends as ever."""
     summary = run_scenario(short_drive, tmp_path / 'flooded.mcap', tcu_factory=FloodedTcu, context=ros_context,
-                           stall_timeout_s=0.5)
+                           stall_timeout_s=1.0)
     assert summary.sim_time_s == pytest.approx(0.8) and summary.wall_time_s > FloodedTcu.SILENT_S
