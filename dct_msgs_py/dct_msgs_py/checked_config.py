@@ -115,8 +115,9 @@ def excerpt(value: Any, limit: int = EXCERPT_CHARS) -> str:
 
 
 def short_text(key: Any, limit: int = EXCERPT_CHARS) -> str:
-    """A name (a field in a dotted path, a file) unquoted, cut like :func:`excerpt`."""
-    if not isinstance(key, str):
+    """A name (a field in a dotted path, a file) unquoted, cut like :func:`excerpt`; quoted and escaped, like
+    a value, when it is not printable text (a newline in a file name must not break the one-line message)."""
+    if not isinstance(key, str) or not key.isprintable():
         return excerpt(key, limit)
     return key if len(key) <= limit else key[:limit - 1] + '\u2026'
 

@@ -121,6 +121,15 @@ def test_a_huge_value_is_quoted_as_a_short_excerpt():
     assert len(checked_config.short_text('k' * 10_000)) == checked_config.EXCERPT_CHARS
 
 
+def test_a_name_that_is_not_printable_is_quoted_and_escaped_so_the_message_stays_one_line(tmp_path):
+    """Found by the slow tier's fuzz: a calibration's schedule_file of '\\n' gave a message on two lines."""
+    assert checked_config.short_text('shift') == 'shift'
+    assert checked_config.short_text('a\nb') == "'a\\nb'"
+    with pytest.raises(SetupError) as error:
+        checked_config.read_bytes(tmp_path / '\n', '\n', 'calibration', SetupError)
+    assert str(error.value) == "'\\n': cannot read calibration file (No such file or directory)"
+
+
 def test_an_integer_beyond_the_float_range_is_a_range_error():
     from dataclasses import dataclass
 
