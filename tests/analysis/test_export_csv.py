@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 
+from dct_scenarios.analysis import export
 from dct_scenarios.analysis.export import CSV_COLUMNS, export_csv
 from dct_scenarios.loop.runner import run_scenario
 from dct_scenarios.recording.reader import read_recording
@@ -24,7 +25,11 @@ def launch(tmp_path_factory):
     return read_recording(path)
 
 
-def test_every_value_reads_back_to_the_recorded_double(launch, tmp_path):
+@pytest.mark.parametrize('rows_per_block', [None, 17])
+def test_every_value_reads_back_to_the_recorded_double(launch, tmp_path, monkeypatch, rows_per_block):
+    if rows_per_block is not None:         # many blocks formatted at once on the writer's threads, in order
+        monkeypatch.setattr(export, 'ROWS_PER_BLOCK', rows_per_block)
+        assert len(launch.t_s) > 20 * rows_per_block
     # a step without its pedals message (lost, or in a damaged chunk) is NaN in the recording
     pedals = {key: values.copy() for key, values in launch.pedals.items()}
     pedals['throttle'][3] = math.nan

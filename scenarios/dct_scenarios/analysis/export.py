@@ -48,18 +48,44 @@ CSV_COLUMNS = (
 )
 
 
+ROWS_PER_BLOCK = 16384          # rows formatted per task: ~5 MB of text, a few tasks in flight
+
+
 def export_csv(rec, out_path):
     """Write the CSV; returns the number of rows.
 
     Every value is written as the shortest decimal that reads back to the recorded float64 exactly (NaN as
     ``nan``), by pyarrow's CSV writer: formatting 180,000 rows of 29 values is the export's largest cost,
-    and pyarrow does it in C++ about three times as fast as numpy's ``savetxt`` did at 10 digits."""
+    and pyarrow does it in C++ about three times as fast as numpy's ``savetxt`` did at 10 digits. Its writer
+    works on one core; it releases the GIL, so blocks of rows are formatted on a thread per core and written
+    in order (the same bytes as one call on the whole table: a row's text depends on that row alone)."""
+    import os
+    from collections import deque
+    from concurrent.futures import ThreadPoolExecutor
+
     import pyarrow as pa
-    from pyarrow import csv as pa_csv
 
     names = [name for name, _f in CSV_COLUMNS]
     table = pa.table({name: np.asarray(f(rec), dtype=float) for name, f in CSV_COLUMNS})
-    with open(out_path, 'wb') as stream:
+    workers = max(1, min(4, os.cpu_count() or 1))
+    with open(out_path, 'wb') as stream, ThreadPoolExecutor(workers, thread_name_prefix='csv') as pool:
         stream.write((','.join(names) + '\n').encode('ascii'))
-        pa_csv.write_csv(table, stream, pa_csv.WriteOptions(include_header=False, quoting_style='none'))
+        in_flight = deque()
+        for first in range(0, table.num_rows, ROWS_PER_BLOCK):
+            in_flight.append(pool.submit(_csv_text, table.slice(first, ROWS_PER_BLOCK)))
+            if len(in_flight) > 2 * workers:
+                stream.write(in_flight.popleft().result())
+        while in_flight:
+            stream.write(in_flight.popleft().result())
     return table.num_rows
+
+
+def _csv_text(rows):
+    """The CSV text of a table's rows, no header."""
+    import io
+
+    from pyarrow import csv as pa_csv
+
+    text = io.BytesIO()
+    pa_csv.write_csv(rows, text, pa_csv.WriteOptions(include_header=False, quoting_style='none'))
+    return text.getvalue()

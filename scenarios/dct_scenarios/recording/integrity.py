@@ -310,6 +310,61 @@ def _decompress(compression, data, size):
     return body
 
 
+def _chunk_body(view, layout):
+    """The records of the chunk of this :func:`_chunk_layout`, decompressed and CRC-checked: ``(body, None)``,
+    or ``(None, the reason)`` when they cannot be had."""
+    _start, _end, size, crc, compression, records_from, records_to, _record_end = layout
+    if compression not in COMPRESSIONS:
+        return None, f'unknown chunk compression {compression!r}'
+    try:
+        body = _decompress(compression, view[records_from:records_to], size)
+    except ValueError as error:
+        return None, str(error)
+    if crc != 0:
+        actual = crc32(body)
+        if actual != crc:
+            return None, f'chunk CRC mismatch (CRC 0x{actual:08x}, recorded 0x{crc:08x})'
+    return body, None
+
+
+class _ChunkBodies:
+    """:func:`_chunk_body` of each chunk the walk meets, the next one made ahead on a worker thread.
+
+    zstd and CRC-32 release the GIL, so on a second core the next chunk is decompressed and checked while
+    the caller decodes this one: about a fifth of reading a whole WLTC recording. The chunk ahead is the
+    next one in the summary's chunk index (``starts``; none without a summary: every chunk is then made
+    where it is met). A body made ahead is used only for a chunk of exactly the layout it was made from --
+    the same bytes of the read-only file map -- so what the walk finds never depends on the guess: a
+    damaged file whose chunks are not where the index says simply gets its bodies made in turn."""
+
+    def __init__(self, view, limit, starts):
+        self.view, self.limit = view, limit
+        self.following = dict(zip(starts, starts[1:]))
+        self.pool = None
+        if self.following:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self.pool = ThreadPoolExecutor(1, thread_name_prefix='mcap-chunk')
+        self.ahead = None                                    # (layout, future) of the chunk made ahead
+
+    def body(self, at, layout):
+        ahead, self.ahead = self.ahead, None
+        following = self.following.get(at)
+        if following is not None:
+            following_layout = _chunk_layout(self.view, following, self.limit)
+            if following_layout is not None:
+                self.ahead = following_layout, self.pool.submit(_chunk_body, self.view, following_layout)
+        if ahead is not None and ahead[0] == layout:
+            return ahead[1].result()
+        return _chunk_body(self.view, layout)
+
+    def close(self):
+        """Wait for the worker (it reads the file map, which the walk closes next)."""
+        self.ahead = None
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+
+
 # Records between the chunks whose length follows from their fields: (field kinds), 'n' a u32-prefixed
 # string or map, 'u2'/'u4'/'u8' fixed. A flipped length there would otherwise send the walk past chunks.
 _SELF_DESCRIBING = {OP_MESSAGE_INDEX: ('u2', 'n'), OP_METADATA: ('n', 'n')}
@@ -411,6 +466,9 @@ class Walk:
         self.open_gap = None                                 # a region whose end time the next chunk gives
         self.read, self.lost = set(), set()                  # chunk offsets read whole / listed as damaged
         self.chunk_end = None                                # where the chunk last yielded ends (its indexes follow)
+        self.bodies = _ChunkBodies(view, self.summary_start if self.summary_start is not None else size,
+                                   [index.chunk_start_offset for index in self.summary.chunk_indexes]
+                                   if self.summary else [])
         self.records = self.run()
 
     def damage(self, region):
@@ -444,14 +502,9 @@ class Walk:
         def lost(reason):
             self.damage(DamagedRegion(at, record_end, reason, chunk=number, log_start_ns=start, log_end_ns=end))
 
-        if compression not in COMPRESSIONS:
-            return lost(f'unknown chunk compression {compression!r}')
-        try:
-            body = _decompress(compression, self.view[records_from:records_to], size)
-        except ValueError as error:
-            return lost(str(error))
-        if crc != 0 and crc32(body) != crc:
-            return lost(f'chunk CRC mismatch (CRC 0x{crc32(body):08x}, recorded 0x{crc:08x})')
+        body, reason = self.bodies.body(at, layout)
+        if body is None:
+            return lost(reason)
         self.chunk_end = record_end
         try:
             yield OP_CHUNK, memoryview(body), start, end, at
@@ -612,6 +665,7 @@ def open_walk(path, on_damage=None):
                 yield walker
             finally:
                 walker.records.close()
+                walker.bodies.close()
 
 
 def walk(path, on_chunk, on_record, on_damage=None, on_summary=None, message_index=False) -> tuple:
