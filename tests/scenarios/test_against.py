@@ -54,8 +54,10 @@ def test_the_analysis_timings_run_both_codes_on_one_recording(tmp_path, monkeypa
 
     monkeypatch.setattr(against.Code, 'cli_seconds', counting)
     result = against._analysis_times(codes, 2, tmp_path, lambda _text: None)
-    assert calls == [('current', 'run')] + [(label, command) for _k in range(2)
-                                            for label in ('current', 'revision') for command in ('analyze', 'export')]
+    # in turns: the current code first in the first repeat, the revision first in the second
+    assert calls == [('current', 'run')] + [(label, command) for turn in (('current', 'revision'),
+                                                                          ('revision', 'current'))
+                                            for label in turn for command in ('analyze', 'export')]
     for key in ('analyze_s', 'export_s'):
         figure = result[key]
         assert len(figure['runs']['current']) == len(figure['runs']['revision']) == 2

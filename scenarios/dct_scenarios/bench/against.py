@@ -14,11 +14,14 @@ ours, and no install of minutes; otherwise a virtual environment of its own is m
 folder from its ``requirements.txt`` (pip, minutes) and used the same way. ``environment`` in the result
 says which.
 
-What is measured, per repeat and in this order, the current code's run first: the physics core alone
+What is measured, per repeat and in this order, the two codes' runs in turn -- the current code's first in
+the first repeat, the revision's first in the second, and so on (a machine that slows down or speeds up
+during a run then favours neither code): the physics core alone
 (:func:`plant_only_result` of each code, one 1800 s drive -- or the bench's length -- per run), the
 messaging limit and the closed loop (the bench's child runs of each code: ``--child limit`` / ``sil``, which
 every revision since the bench exists understands). Then, once, a recording of the whole WLTC class 3b made by the
-current code, and per repeat ``dct-sim analyze --json`` and ``dct-sim export --csv`` of it by each code (the
+current code (written back to disk before the timings start, not during the first of them), and per repeat
+``dct-sim analyze --json`` and ``dct-sim export --csv`` of it by each code in the same turns (the
 wall time of the command's process, as a user waits for it): ``analyze_s`` and ``export_s`` with their
 ``speedup`` (the revision's time over the current code's). The result, under ``against`` in ``dct-sim bench
 --json``: per figure the medians of both, ``ratio`` (current / revision) and the runs; the goals of issue
@@ -160,6 +163,13 @@ def _figure(current: list, revision: list) -> dict:
             'pair_ratios': [a / b for a, b in zip(current, revision)]}
 
 
+def _in_turn(codes, k: int):
+    """``(code, side)`` of both codes for repeat ``k``: the current code first in even repeats, the revision
+    first in odd ones."""
+    turns = list(zip(codes, ('current', 'revision')))
+    return turns if k % 2 == 0 else turns[::-1]
+
+
 def _analysis_times(codes, repeats: int, folder: Path, say) -> dict:
     """``analyze_s`` and ``export_s``: ``dct-sim analyze --json`` and ``dct-sim export --csv`` of one recording
     of the whole WLTC class 3b (recorded here by the current code), each code's run alternating; the figure's
@@ -167,9 +177,10 @@ def _analysis_times(codes, repeats: int, folder: Path, say) -> dict:
     recording = folder / 'analysis.mcap'
     say(f'recording {ANALYSIS_SCENARIO} (whole) for the analysis timings')
     codes[0].cli_seconds('run', ANALYSIS_SCENARIO, '--out', str(recording), '--quiet')
+    os.sync()
     times = {key: {'current': [], 'revision': []} for key in ('analyze_s', 'export_s')}
     for k in range(repeats):
-        for code, side in zip(codes, ('current', 'revision')):
+        for code, side in _in_turn(codes, k):
             say(f'analyze and export {k + 1}/{repeats}: {code.label}')
             times['analyze_s'][side].append(code.cli_seconds('analyze', str(recording), '--json'))
             csv = folder / f'export_{side}_{k}.csv'
@@ -201,7 +212,7 @@ def compare(revision: str, repeats: int, end_time_s: float, plant_duration_s: fl
             for key, measure in (('plant_rtf', lambda code: code.plant(plant_duration_s)['plant_rtf']),
                                  ('messaging_limit_rtf', lambda code: code.child('limit', end_time_s)['rtf']),
                                  ('sil_rtf', lambda code: code.child('sil', end_time_s)['rtf'])):
-                for code, side in zip(codes, ('current', 'revision')):
+                for code, side in _in_turn(codes, k):
                     say(f'{key} {k + 1}/{repeats}: {code.label}')
                     runs[key][side].append(measure(code))
         result = {'revision': revision, 'commit': commit, 'environment': environment, 'repeats': repeats,
