@@ -13,7 +13,9 @@ it can only partly trust:
 * the **data section** is walked record by record from the header on. Every chunk is decompressed, its
   uncompressed size and its CRC (``uncompressed_crc``; 0 means the writer did not compute one: the chunk is
   counted as unverified) are checked, and only then are its records handed to the caller. A chunk that
-  fails is skipped and listed as damaged with the reason;
+  fails is skipped and listed as damaged with the reason. While the caller has one chunk, the next one the
+  summary's chunk index names is decompressed and checked on a worker thread (:class:`_ChunkBodies`); it
+  is used only if the walk meets a chunk of exactly that layout next, so the result is the same;
 * a record whose length runs past the end, a chunk header whose lengths do not add up, an opcode that
   this project's writers never put in a data section: the walk **resynchronises** at the next chunk the
   summary's chunk index names (or, without a usable summary, at the next byte position where a record
