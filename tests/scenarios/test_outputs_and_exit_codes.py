@@ -245,12 +245,12 @@ def test_a_read_only_folder_and_a_denied_write_are_bad_input_saying_so(recording
     finally:
         subprocess.run(['umount', '-l', str(read_only)], check=False)
 
-    from pyarrow import csv as pa_csv
+    from dct_scenarios.analysis import export
 
-    def denied(_table, stream, *args, **kwargs):
-        raise PermissionError(13, 'Permission denied', stream.name)
+    def denied(path, *args, **kwargs):
+        raise PermissionError(13, 'Permission denied', str(path))
 
-    monkeypatch.setattr(pa_csv, 'write_csv', denied)
+    monkeypatch.setattr(export, 'open', denied, raising=False)     # the export's own open of its file
     assert cli.main(['export', str(recording), '--csv', str(tmp_path / 'y.csv')]) == 2
     assert 'y.csv.partial: Permission denied' in one_line_error(capsys, 'export')
 
@@ -315,22 +315,28 @@ def test_an_interrupted_run_keeps_the_older_recording_and_finishes_its_own_as_pa
     (RuntimeError('the CSV writer broke'), None, 'the CSV writer broke')])
 def test_an_export_that_fails_part_way_leaves_the_older_csv_and_no_half_file(recording, tmp_path, capsys,
                                                                             monkeypatch, error, code, words):
-    from pyarrow import csv as pa_csv
+    from dct_scenarios.analysis import export
 
-    def half_written_then_error(_table, stream, *args, **kwargs):
-        stream.write(b'half of the new file')
-        raise error
+    format_rows, formatted = export._csv_text, []
+
+    def half_written_then_error(rows):
+        # on the writer's threads: two blocks of rows are written to the file, the third fails
+        formatted.append(len(rows))
+        if len(formatted) > 2:
+            raise error
+        return format_rows(rows)
 
     out = tmp_path / 'kept.csv'
     out.write_text('old')
-    monkeypatch.setattr(pa_csv, 'write_csv', half_written_then_error)
+    monkeypatch.setattr(export, 'ROWS_PER_BLOCK', 10)
+    monkeypatch.setattr(export, '_csv_text', half_written_then_error)
     if code is None:                                                       # a bug: its traceback, nothing lost
         with pytest.raises(RuntimeError, match=words):
             cli.main(['export', str(recording), '--csv', str(out), '--force'])
     else:
         assert cli.main(['export', str(recording), '--csv', str(out), '--force']) == code
         assert words in one_line_error(capsys, 'export')
-    assert out.read_text() == 'old' and not partial_path(out).exists()
+    assert len(formatted) >= 3 and out.read_text() == 'old' and not partial_path(out).exists()
 
 
 def test_an_export_onto_a_full_disk_leaves_the_older_csv(recording, tmp_path, capsys):
