@@ -497,7 +497,7 @@ class Walk:
             self.on_damage(region)
 
     def chunk(self, at, layout):
-        start, end, size, crc, compression, records_from, records_to, record_end = layout
+        start, end, _size, crc, _compression, _records_from, _records_to, record_end = layout
         number = self.chunk_number.get(at, self.chunks_seen if self.summary is None else None)
         self.chunks_seen += 1
 
