@@ -63,7 +63,8 @@ def test_an_exception_leaves_the_clock_consistent():
     assert clock.seconds == {'shell': 2.0, DISPATCH: 1.0}
 
 
-def test_the_timed_closed_loop_records_the_reference_bytes_and_its_parts_add_up(ros_context, tmp_path):
+@pytest.mark.parametrize('transport', ['dds', 'loopback'])
+def test_the_timed_closed_loop_records_the_reference_bytes_and_its_parts_add_up(ros_context, tmp_path, transport):
     from dct_scenarios.loop.runner import run_scenario
     from dct_scenarios.scenario.loader import load_scenario
 
@@ -72,7 +73,7 @@ def test_the_timed_closed_loop_records_the_reference_bytes_and_its_parts_add_up(
     breakdown = StepBreakdown()
     output = tmp_path / 'timed.mcap'
     summary = run_scenario(scenario, output, context=ros_context, observe=breakdown.observe,
-                           plant_overrides={'end_time_s': capped_end_time(scenario)})
+                           plant_overrides={'end_time_s': capped_end_time(scenario)}, transport=transport)
     assert topic_digests(output) == json.loads(REFERENCE_FILE.read_text())[name]
     result = breakdown.result()
     assert 0 < result['steps'] <= summary.steps

@@ -72,3 +72,27 @@ def test_the_report_states_each_goal_as_met_or_not():
     assert '450 s -> 36.0 ms/s, 170 MB' in text
     assert 'messaging limit 111, closed loop 370' in text
     assert '25 us -> 70.2x, ratio 0.78; 50 us -> 55.0x, ratio 0.61' in text
+    assert 'step_breakdown' not in text                  # no breakdown measured: no line for one
+
+
+def test_the_report_gives_both_breakdowns_and_how_much_slower_the_python_runs_over_dds():
+    def breakdown(step, core, shells):
+        return {'steps': 100, 'step': step, 'messaging': step - core - shells, 'messaging_dispatch': step - core - shells,
+                'messaging_publish': 0.0, 'core': {'plant_advance': core}, 'core_total': core,
+                'node_shells': {'dct_plant': shells}, 'node_shells_total': shells, 'node_shells_share': shells / step}
+
+    dds, loopback = breakdown(450.0, 130.0, 150.0), breakdown(236.0, 105.0, 113.0)
+    result = {'step_breakdown_us': dds, 'step_breakdown_loopback_us': loopback,
+              'work_slowdown_over_dds': throughput._work_us(dds) / throughput._work_us(loopback),
+              'plant_rtf': 350.0, 'messaging_limit_rtf': 90.0, 'sil_rtf': 27.0, 'sil_to_limit_ratio': 0.3,
+              'peak_rss_mb': 180.0, 'scaling': [], 'scaling_cost_ratio': 1.0, 'scaling_rss_ratio': 1.0,
+              'step_cost_us': {'messaging_limit': 111.1, 'closed_loop': 370.4}, 'work_budget': [],
+              'runs': {'plant_rtf': [350.0], 'messaging_limit_rtf': [90.0], 'sil_rtf': [27.0],
+                       'sil_to_limit_ratio_pairs': [0.3]},
+              'cycle': 'wltc_class3b', 'cycle_s': 1800.0, 'control_period_s': 0.01, 'repeats': 1,
+              'machine': {'cpus': 2}, 'goals': throughput.GOALS}
+    lines = throughput.report_lines(result)
+    assert any(line.startswith('  step_breakdown_us (instrumented run, 450 us per step)') for line in lines)
+    (loopback_line,) = [line for line in lines if 'step_breakdown_loopback_us' in line]
+    assert '236 us per step' in loopback_line and 'core 105.0' in loopback_line
+    assert '(the same core calls and shells 1.28x as long over DDS)' in loopback_line      # 280 / 218

@@ -165,11 +165,11 @@ class StepBreakdown:
         }
 
 
-def report_line(breakdown: dict) -> str:
-    """The breakdown as one line of ``dct-sim bench``'s report."""
+def report_line(breakdown: dict, name: str = 'step_breakdown_us') -> str:
+    """The breakdown as one line of ``dct-sim bench``'s report, under ``name``."""
     core = ', '.join(f'{part} {us:.1f}' for part, us in breakdown['core'].items())
     shells = ', '.join(f'{node} {us:.1f}' for node, us in breakdown['node_shells'].items())
-    return (f'  step_breakdown_us (instrumented run, {breakdown["step"]:.0f} us per step): messaging '
+    return (f'  {name} (instrumented run, {breakdown["step"]:.0f} us per step): messaging '
             f'{breakdown["messaging"]:.1f} (dispatch {breakdown["messaging_dispatch"]:.1f}, publish '
             f'{breakdown["messaging_publish"]:.1f}); core {breakdown["core_total"]:.1f} ({core}); node shells '
             f'{breakdown["node_shells_total"]:.1f} = {100 * breakdown["node_shells_share"]:.0f} % ({shells})')

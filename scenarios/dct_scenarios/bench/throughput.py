@@ -35,6 +35,10 @@ Every figure is measured in this one command, on this machine, side by side:
     more closed-loop run per repeat with its calls timed (the run of the median step is reported, the
     others' steps under ``runs``). Its recording is byte for byte an untimed run's; the timing itself
     costs a little, so its ``step`` is a little more than ``step_cost_us['closed_loop']``.
+``step_breakdown_loopback_us``, ``work_slowdown_over_dds``
+    The same breakdown of the closed loop over the loopback transport (one more timed run per repeat), and
+    the time of the same core calls and node shells over DDS divided by theirs over the loopback: how much
+    slower the very same Python runs next to the middleware.
 ``against``
     With ``--against REV``: another git revision's ``plant_rtf``, ``messaging_limit_rtf`` and ``sil_rtf``
     measured by its own code, its runs alternating with the current code's, both and their ratios
@@ -311,7 +315,7 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
     plant = plant_only_result(plant_duration_s, repeats)
     say(f'warming the step-matrix cache ({CYCLE}, 10 s)')
     _child('sil', 10.0)
-    limits, sils, breakdowns, loopbacks = [], [], [], []
+    limits, sils, breakdowns, loopbacks, loopback_breakdowns = [], [], [], [], []
     budget_runs = {work_us: [] for work_us in WORK_BUDGET_US}
     for k in range(repeats):
         say(f'messaging limit {k + 1}/{repeats} ({end:.0f} s of steps)')
@@ -322,6 +326,8 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
         loopbacks.append(_child('loopback', end))
         say(f'closed loop with its steps timed {k + 1}/{repeats} ({CYCLE}, {end:.0f} s)')
         breakdowns.append(_child('breakdown', end)['step_breakdown_us'])
+        say(f'closed loop over the loopback with its steps timed {k + 1}/{repeats} ({CYCLE}, {end:.0f} s)')
+        loopback_breakdowns.append(_child('loopback_breakdown', end)['step_breakdown_us'])
         for work_us in WORK_BUDGET_US:
             say(f'messaging with {work_us:.0f} us of work per step {k + 1}/{repeats} ({WORK_BUDGET_SIM_S:.0f} s)')
             budget_runs[work_us].append(_child('limit', WORK_BUDGET_SIM_S, work_us))
@@ -344,6 +350,8 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
         work_budget.append({'work_us': work_us, 'rtf': rtf, 'ratio_to_limit': rtf / limit_rtf,
                             'runs': [r['rtf'] for r in runs]})
     breakdowns.sort(key=lambda b: b['step'])
+    loopback_breakdowns.sort(key=lambda b: b['step'])
+    breakdown, loopback_breakdown = breakdowns[len(breakdowns) // 2], loopback_breakdowns[len(loopback_breakdowns) // 2]
     costs = [s['wall_s_per_sim_s'] for s in scaling]
     memories = [s['peak_rss_mb'] for s in scaling]
     result = {
@@ -358,9 +366,13 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
         'scaling_cost_ratio': max(costs) / min(costs),
         'scaling_rss_ratio': max(memories) / min(memories),
         'step_cost_us': {'messaging_limit': step_s / limit_rtf * 1e6, 'closed_loop': step_s / sil_rtf * 1e6},
-        'step_breakdown_us': breakdowns[len(breakdowns) // 2],
+        'step_breakdown_us': breakdown,
+        'step_breakdown_loopback_us': loopback_breakdown,
+        'work_slowdown_over_dds': _work_us(breakdown) / _work_us(loopback_breakdown),
         'work_budget': work_budget,
-        'runs': {'step_breakdown_step_us': [b['step'] for b in breakdowns], 'plant_rtf': plant['plant_rtf_runs'], 'messaging_limit_rtf': [r['rtf'] for r in limits],
+        'runs': {'step_breakdown_step_us': [b['step'] for b in breakdowns],
+                 'step_breakdown_loopback_step_us': [b['step'] for b in loopback_breakdowns],
+                 'plant_rtf': plant['plant_rtf_runs'], 'messaging_limit_rtf': [r['rtf'] for r in limits],
                  'sil_rtf': [r['rtf'] for r in sils],
                  'sil_to_limit_ratio_pairs': [s['rtf'] / m['rtf'] for s, m in zip(sils, limits)],
                  'loopback_rtf': [r['rtf'] for r in loopbacks],
@@ -372,6 +384,11 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
         'goals': GOALS,
     }
     return result
+
+
+def _work_us(breakdown: dict) -> float:
+    """The core calls and the node shells of a step breakdown: the Python of the closed loop."""
+    return breakdown['core_total'] + breakdown['node_shells_total']
 
 
 def report_lines(result: dict) -> list[str]:
@@ -418,6 +435,9 @@ def report_lines(result: dict) -> list[str]:
         breakdown = result['step_breakdown_us']
         lines.append(report_line(breakdown) + '  '
                      + verdict('node_shells_share', breakdown['node_shells_share'], at_most=True))
+    if 'step_breakdown_loopback_us' in result:
+        lines.append(report_line(result['step_breakdown_loopback_us'], 'step_breakdown_loopback_us')
+                     + f'  (the same core calls and shells {result["work_slowdown_over_dds"]:.2f}x as long over DDS)')
     return lines
 
 
@@ -431,7 +451,8 @@ def main(argv=None) -> int:
     parser.add_argument('--against', metavar='REV',
                         help='also measure git revision REV (its own code, in a temporary worktree), its runs '
                              'alternating with the current code\'s: both and their ratios under "against"')
-    parser.add_argument('--child', choices=('limit', 'sil', 'breakdown', 'loopback'), help=argparse.SUPPRESS)
+    parser.add_argument('--child', choices=('limit', 'sil', 'breakdown', 'loopback', 'loopback_breakdown'),
+                        help=argparse.SUPPRESS)
     parser.add_argument('--work-us', type=float, default=0.0, help=argparse.SUPPRESS)
     parser.add_argument('--out', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -442,8 +463,9 @@ def main(argv=None) -> int:
         if args.child == 'limit':
             result = messaging_limit_run(round(args.end_time * 1e9 / CONTROL_PERIOD_NS), Path(args.out), args.work_us)
         else:
-            result = closed_loop_run(args.end_time, Path(args.out), breakdown=args.child == 'breakdown',
-                                     transport='loopback' if args.child == 'loopback' else 'dds')
+            result = closed_loop_run(args.end_time, Path(args.out),
+                                     breakdown=args.child in ('breakdown', 'loopback_breakdown'),
+                                     transport='loopback' if args.child.startswith('loopback') else 'dds')
         result['peak_rss_mb'] = _peak_rss_mb()
         print(json.dumps(result))
         return 0
