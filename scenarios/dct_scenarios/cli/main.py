@@ -657,9 +657,10 @@ def build_parser():
         'bench', help='measure simulation throughput',
         description='Measure, side by side: the physics core alone (plant_rtf), the bare messaging limit of '
                     'the closed loop (messaging_limit_rtf), the full closed loop on WLTC class 3b with the '
-                    'recorder (sil_rtf, sil_to_limit_ratio), where its steps go (step_breakdown_us), its peak '
-                    'memory and its cost over three cycle lengths (scaling). About 7 minutes with 3 repeats '
-                    'on an idle machine.')
+                    'recorder (sil_rtf, sil_to_limit_ratio), where its steps go over DDS and over the loopback '
+                    '(step_breakdown_us, step_breakdown_loopback_us), its peak memory and its cost over three '
+                    'cycle lengths (scaling). About 15 minutes with 3 repeats on an idle 2-core machine '
+                    '(--against about doubles it).')
     bench.add_argument('--campaign', action='store_true',
                        help='the same 16-run campaign on 1 Dask worker and on one per core: runs per minute, '
                             'campaign_speedup, peak memory, dispatch overhead (about 5 minutes)')
