@@ -461,6 +461,8 @@ class Walk:
         self.on_damage = on_damage
         self.integrity = Integrity(path=path)
         self.summary, self.summary_start = _read_summary(view, size, self.integrity)
+        # where the data section's records end at the latest: the summary's start, else the end of the file
+        self.limit = self.summary_start if self.summary_start is not None else size
         self.chunk_number = {index.chunk_start_offset: i
                              for i, index in enumerate(self.summary.chunk_indexes)} if self.summary else {}
         self.chunks_seen = 0                                 # chunk records met so far (numbering without index)
@@ -468,7 +470,7 @@ class Walk:
         self.open_gap = None                                 # a region whose end time the next chunk gives
         self.read, self.lost = set(), set()                  # chunk offsets read whole / listed as damaged
         self.chunk_end = None                                # where the chunk last yielded ends (its indexes follow)
-        self.bodies = _ChunkBodies(view, self.summary_start if self.summary_start is not None else size,
+        self.bodies = _ChunkBodies(view, self.limit,
                                    [index.chunk_start_offset for index in self.summary.chunk_indexes]
                                    if self.summary else [])
         self.records = self.run()
@@ -550,7 +552,7 @@ class Walk:
             start = bytes(view[:len(MAGIC)])
             raise RecordingError(f'{self.path}: empty file, not an MCAP recording' if not start else
                                  f'{self.path}: not an MCAP file (starts with {start!r}, not the MCAP magic)')
-        limit = self.summary_start if self.summary_start is not None else self.size
+        limit = self.limit
         at = len(MAGIC)
         if limit - at < 9 or view[at] != OP_HEADER:
             raise RecordingError(f'{self.path}: no MCAP header record after the magic '
@@ -689,8 +691,8 @@ def walk(path, on_chunk, on_record, on_damage=None, on_summary=None, message_ind
             opcode, payload, start, end, offset = item
             try:
                 if opcode == OP_CHUNK and message_index:
-                    limit = walker.summary_start if walker.summary_start is not None else walker.size
-                    on_chunk(payload, start, end, offset, message_index_after(walker.view, walker.chunk_end, limit))
+                    on_chunk(payload, start, end, offset,
+                             message_index_after(walker.view, walker.chunk_end, walker.limit))
                 elif opcode == OP_CHUNK:
                     on_chunk(payload, start, end, offset)
                 else:
