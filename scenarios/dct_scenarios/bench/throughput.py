@@ -351,7 +351,7 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
                             'runs': [r['rtf'] for r in runs]})
     breakdowns.sort(key=lambda b: b['step'])
     loopback_breakdowns.sort(key=lambda b: b['step'])
-    breakdown, loopback_breakdown = breakdowns[len(breakdowns) // 2], loopback_breakdowns[len(loopback_breakdowns) // 2]
+    breakdown, loopback_breakdown = (runs[len(runs) // 2] for runs in (breakdowns, loopback_breakdowns))
     costs = [s['wall_s_per_sim_s'] for s in scaling]
     memories = [s['peak_rss_mb'] for s in scaling]
     result = {
