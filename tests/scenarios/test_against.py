@@ -64,3 +64,17 @@ def test_the_analysis_timings_run_both_codes_on_one_recording(tmp_path, monkeypa
         assert all(t > 0 for t in figure['runs']['current'] + figure['runs']['revision'])
         assert figure['speedup'] == pytest.approx(figure['revision'] / figure['current'])
     assert not list(tmp_path.glob('export_*.csv'))                   # the CSV files are removed
+    analyze = result['analyze_s']
+    parts = analyze['parts_s']                     # the current code's analysis, part by part, in its own process
+    assert set(parts) == {'imports', 'read', 'scipy_signal', 'metrics', 'total'}
+    assert all(seconds > 0.0 for seconds in parts.values())
+    assert analyze['speedup_without_scipy_signal'] == pytest.approx(
+        analyze['revision'] / (analyze['current'] - parts['scipy_signal']))
+    figures = {key: against._figure([2.0], [1.0]) for key in ('plant_rtf', 'messaging_limit_rtf', 'sil_rtf')}
+    goals = {f'{key}_speedup': {'goal': 3.0, 'value': result[key]['speedup'], 'met': False}
+             for key in ('analyze_s', 'export_s')}
+    text = '\n'.join(against.report_lines({'revision': 'r', 'commit': '0' * 40, 'environment': 'shared', 'repeats': 2,
+                                           'sil_to_limit_ratio': {'current': 0.4, 'revision': 0.3}, 'goals': goals,
+                                           **figures, **result}))
+    assert f'without the scipy.signal import the speed-up would be {analyze["speedup_without_scipy_signal"]:.2f}' in text
+    assert f'scipy.signal {parts["scipy_signal"]:.2f}' in text

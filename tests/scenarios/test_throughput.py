@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import pytest
 from mcap.reader import make_reader
 
 from dct_msgs_py import conversions as conv
@@ -91,8 +92,32 @@ def test_the_report_gives_both_breakdowns_and_how_much_slower_the_python_runs_ov
                        'sil_to_limit_ratio_pairs': [0.3]},
               'cycle': 'wltc_class3b', 'cycle_s': 1800.0, 'control_period_s': 0.01, 'repeats': 1,
               'machine': {'cpus': 2}, 'goals': throughput.GOALS}
+    result['shell_budget_us'] = throughput.shell_budget(result)
     lines = throughput.report_lines(result)
     assert any(line.startswith('  step_breakdown_us (instrumented run, 450 us per step)') for line in lines)
+    assert lines[-1].startswith('  shell_budget_us: the node shells take 150.0 (113.0 over the loopback)')
     (loopback_line,) = [line for line in lines if 'step_breakdown_loopback_us' in line]
     assert '236 us per step' in loopback_line and 'core 105.0' in loopback_line
     assert '(the same core calls and shells 1.28x as long over DDS)' in loopback_line      # 280 / 218
+
+
+def test_the_shell_budget_is_what_each_goal_leaves_after_the_messaging_limit_and_the_cores():
+    dds = {'step': 450.0, 'node_shells_total': 150.0, 'core': {'plant_advance': 70.0, 'recorder_write': 12.0}}
+    loopback = {'step': 236.0, 'node_shells_total': 110.0, 'core': {'plant_advance': 60.0, 'recorder_write': 10.0}}
+    result = {'step_breakdown_us': dds, 'step_breakdown_loopback_us': loopback, 'control_period_s': 0.01,
+              'step_cost_us': {'messaging_limit': 110.0, 'closed_loop': 400.0}}
+    budget = throughput.shell_budget(result)
+    assert budget['node_shells'] == 150.0 and budget['node_shells_loopback'] == 110.0
+    assert budget['cores_without_recorder_loopback'] == 60.0       # the limit's stand-ins record too
+    assert budget['share_goal'] == pytest.approx(0.15 * 300.0 / 0.85)     # shells = 15 % of (300 + shells)
+    assert budget['limit_ratio_goal'] == pytest.approx(110.0 / 0.55 - 110.0 - 60.0)  # 30 us
+    assert 'sil_goal' not in budget                                # no revision measured: no such goal
+
+    result['against'] = {'revision': 'abc', 'sil_rtf': {'revision': 20.0}}          # 500 us a step
+    budget = throughput.shell_budget(result)
+    assert budget['sil_goal_step'] == pytest.approx(500.0 / 1.55)
+    assert budget['sil_goal'] == pytest.approx(500.0 / 1.55 - 110.0 - 60.0)
+    line = throughput.shell_budget_line(budget, 'abc')
+    assert '<= 15 % of the step 52.9, sil_to_limit_ratio 30.0' in line
+    assert 'sil_rtf against abc 152.6 (a 323 us step)' in line
+    assert line.endswith("after the messaging limit's 110 us and the cores' 60.0")

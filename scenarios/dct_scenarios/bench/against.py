@@ -131,6 +131,11 @@ class Code:
             raise AgainstError(f'{self.label}: dct-sim {arguments[0]} failed:\n{done.stderr[-2000:]}')
         return wall
 
+    def analysis_parts(self, recording: Path) -> dict:
+        """The parts of one analysis of ``recording`` in a process of its own
+        (:func:`dct_scenarios.bench.analysis_timing.time_parts`; the current code's only)."""
+        return self._run(['-m', 'dct_scenarios.bench.analysis_timing', str(recording), '--json'], 'analysis parts')
+
     def plant(self, duration_s: float) -> dict:
         code = (f'import json; from {self.plant_drive} import plant_only_result; '
                 f'print(json.dumps(plant_only_result({duration_s!r}, 1)))')
@@ -173,12 +178,15 @@ def _in_turn(codes, k: int):
 def _analysis_times(codes, repeats: int, folder: Path, say) -> dict:
     """``analyze_s`` and ``export_s``: ``dct-sim analyze --json`` and ``dct-sim export --csv`` of one recording
     of the whole WLTC class 3b (recorded here by the current code), each code's run alternating; the figure's
-    ``speedup`` is the revision's median time over the current code's."""
+    ``speedup`` is the revision's median time over the current code's. ``analyze_s`` also has the current
+    code's ``parts_s`` (medians of one timed analysis per repeat) and ``speedup_without_scipy_signal``: the
+    speed-up if importing ``scipy.signal`` cost nothing and everything else stayed."""
     recording = folder / 'analysis.mcap'
     say(f'recording {ANALYSIS_SCENARIO} (whole) for the analysis timings')
     codes[0].cli_seconds('run', ANALYSIS_SCENARIO, '--out', str(recording), '--quiet')
     os.sync()
     times = {key: {'current': [], 'revision': []} for key in ('analyze_s', 'export_s')}
+    parts = []
     for k in range(repeats):
         for code, side in _in_turn(codes, k):
             say(f'analyze and export {k + 1}/{repeats}: {code.label}')
@@ -186,11 +194,17 @@ def _analysis_times(codes, repeats: int, folder: Path, say) -> dict:
             csv = folder / f'export_{side}_{k}.csv'
             times['export_s'][side].append(code.cli_seconds('export', str(recording), '--csv', str(csv)))
             csv.unlink(missing_ok=True)
+        say(f'analysis parts {k + 1}/{repeats}: {codes[0].label}')
+        parts.append(codes[0].analysis_parts(recording))
     out = {}
     for key, runs in times.items():
         figure = _figure(runs['current'], runs['revision'])
         figure['speedup'] = 1.0 / figure['ratio']
         out[key] = figure
+    analyze = out['analyze_s']
+    analyze['parts_s'] = {part: statistics.median(p[part] for p in parts) for part in parts[0]}
+    analyze['speedup_without_scipy_signal'] = analyze['revision'] / (analyze['current']
+                                                                     - analyze['parts_s']['scipy_signal'])
     return out
 
 
@@ -251,4 +265,9 @@ def report_lines(against: dict) -> list[str]:
             figure, goal = against[key], against['goals'][f'{key}_speedup']
             lines.append(f'    {key:20s} {figure["current"]:8.2f} s vs {figure["revision"]:8.2f} s  speed-up '
                          f'{figure["speedup"]:.2f} (goal >= {goal["goal"]:g}: {"met" if goal["met"] else "NOT met"})')
+    if 'analyze_s' in against:
+        figure = against['analyze_s']
+        parts = ', '.join(f'{part.replace("_", ".")} {s:.2f}' for part, s in figure['parts_s'].items() if part != 'total')
+        lines.append(f'    analyze_s parts (current, s): {parts}; without the scipy.signal import the speed-up would '
+                     f'be {figure["speedup_without_scipy_signal"]:.2f}')
     return lines

@@ -48,6 +48,15 @@ Every figure is measured in this one command, on this machine, side by side:
     (25, 50 and 100 us, holding the GIL as Python logic does), over 300 s of steps: the real-time factor and
     the ratio to the messaging limit that a closed loop doing only that much physics and control work per
     step would reach: what a ratio goal asks of the work per step.
+``shell_budget_us``
+    What the goals leave the node shells, from this run's own figures (:func:`shell_budget`): the node
+    shells' time now (over DDS and over the loopback); what the <= 15 % goal allows them with the rest of the
+    step as it is; what ``sil_to_limit_ratio`` >= 0.55 allows them, and with ``--against`` what the
+    ``sil_rtf`` goal against the revision allows them: the step that goal asks for (the messaging limit's
+    step over 0.55; the revision's closed-loop step over 1.55), less the messaging limit's step (the same
+    topics, codecs, lockstep and recorder, with stand-ins that decode and encode but do no work), less the
+    core calls the stand-ins do not make (plant, TCU, driver; timed over the loopback, where the same Python
+    runs fastest). A negative allowance means that goal cannot be met even by shells that cost nothing.
 
 Each closed-loop and messaging run is a fresh process (``python -m dct_scenarios.bench.throughput --child ...``)
 so that its peak memory is its own and no run inherits another's caches or garbage; the step matrices
@@ -386,6 +395,38 @@ def run_benchmark(repeats: int = 3, plant_duration_s: float = 1800.0, progress=N
     return result
 
 
+def shell_budget(result: dict) -> dict:
+    """``shell_budget_us`` of a bench result with both step breakdowns (the module docstring); its
+    ``sil_goal`` only when the result has ``against``."""
+    dds, loopback = result['step_breakdown_us'], result['step_breakdown_loopback_us']
+    share = GOALS['node_shells_share']
+    limit_step = result['step_cost_us']['messaging_limit']
+    # The stand-ins make no core calls but the recorder's, which the limit's step therefore holds already.
+    cores = sum(us for part, us in loopback['core'].items() if part != 'recorder_write')
+    budget = {'node_shells': dds['node_shells_total'], 'node_shells_loopback': loopback['node_shells_total'],
+              'messaging_limit_step': limit_step, 'cores_without_recorder_loopback': cores,
+              'share_goal': share / (1.0 - share) * (dds['step'] - dds['node_shells_total']),
+              'limit_ratio_goal': limit_step / GOALS['sil_to_limit_ratio'] - limit_step - cores}
+    if 'against' in result:
+        from .against import GOALS as AGAINST_GOALS
+
+        period_us = result['control_period_s'] * 1e6
+        goal_step = period_us / (result['against']['sil_rtf']['revision'] * AGAINST_GOALS['sil_rtf'])
+        budget.update({'sil_goal': goal_step - limit_step - cores, 'sil_goal_step': goal_step})
+    return budget
+
+
+def shell_budget_line(budget: dict, revision: str | None = None) -> str:
+    """``shell_budget_us`` as one line of the report."""
+    line = (f'  shell_budget_us: the node shells take {budget["node_shells"]:.1f} '
+            f'({budget["node_shells_loopback"]:.1f} over the loopback); the goals allow them: <= 15 % of the step '
+            f'{budget["share_goal"]:.1f}, sil_to_limit_ratio {budget["limit_ratio_goal"]:.1f}')
+    if 'sil_goal' in budget:
+        line += f', sil_rtf against {revision} {budget["sil_goal"]:.1f} (a {budget["sil_goal_step"]:.0f} us step)'
+    return (line + f' -- after the messaging limit\'s {budget["messaging_limit_step"]:.0f} us and the cores\' '
+            f'{budget["cores_without_recorder_loopback"]:.1f}')
+
+
 def _work_us(breakdown: dict) -> float:
     """The core calls and the node shells of a step breakdown: the Python of the closed loop."""
     return breakdown['core_total'] + breakdown['node_shells_total']
@@ -438,6 +479,8 @@ def report_lines(result: dict) -> list[str]:
     if 'step_breakdown_loopback_us' in result:
         lines.append(report_line(result['step_breakdown_loopback_us'], 'step_breakdown_loopback_us')
                      + f'  (the same core calls and shells {result["work_slowdown_over_dds"]:.2f}x as long over DDS)')
+    if 'shell_budget_us' in result:
+        lines.append(shell_budget_line(result['shell_budget_us'], result.get('against', {}).get('revision')))
     return lines
 
 
@@ -484,6 +527,7 @@ def main(argv=None) -> int:
         except AgainstError as error:
             print(f'dct-sim bench: --against {args.against}: {error}', file=sys.stderr)
             return 2
+    result['shell_budget_us'] = shell_budget(result)
     if args.json:
         print(json.dumps(result, indent=2))
     else:
