@@ -86,10 +86,11 @@ def test_the_report_gives_both_breakdowns_and_how_much_slower_the_python_runs_ov
     result = {'step_breakdown_us': dds, 'step_breakdown_loopback_us': loopback,
               'work_slowdown_over_dds': throughput._work_us(dds) / throughput._work_us(loopback),
               'plant_rtf': 350.0, 'messaging_limit_rtf': 90.0, 'sil_rtf': 27.0, 'sil_to_limit_ratio': 0.3,
+              'loopback_rtf': 45.0, 'loopback_to_sil_ratio': 1.67,
               'peak_rss_mb': 180.0, 'scaling': [], 'scaling_cost_ratio': 1.0, 'scaling_rss_ratio': 1.0,
               'step_cost_us': {'messaging_limit': 111.1, 'closed_loop': 370.4}, 'work_budget': [],
               'runs': {'plant_rtf': [350.0], 'messaging_limit_rtf': [90.0], 'sil_rtf': [27.0],
-                       'sil_to_limit_ratio_pairs': [0.3]},
+                       'sil_to_limit_ratio_pairs': [0.3], 'loopback_rtf': [45.0], 'loopback_to_sil_ratio_pairs': [1.67]},
               'cycle': 'wltc_class3b', 'cycle_s': 1800.0, 'control_period_s': 0.01, 'repeats': 1,
               'machine': {'cpus': 2}, 'goals': throughput.GOALS}
     result['shell_budget_us'] = throughput.shell_budget(result)
@@ -105,12 +106,17 @@ def test_the_shell_budget_is_what_each_goal_leaves_after_the_messaging_limit_and
     dds = {'step': 450.0, 'node_shells_total': 150.0, 'core': {'plant_advance': 70.0, 'recorder_write': 12.0}}
     loopback = {'step': 236.0, 'node_shells_total': 110.0, 'core': {'plant_advance': 60.0, 'recorder_write': 10.0}}
     result = {'step_breakdown_us': dds, 'step_breakdown_loopback_us': loopback, 'control_period_s': 0.01,
-              'step_cost_us': {'messaging_limit': 110.0, 'closed_loop': 400.0}}
+              'step_cost_us': {'messaging_limit': 110.0, 'closed_loop': 400.0},
+              'sil_rtf': 25.0, 'loopback_rtf': 45.0, 'work_slowdown_over_dds': 1.2}   # 400 and 222.2 us a step
     budget = throughput.shell_budget(result)
     assert budget['node_shells'] == 150.0 and budget['node_shells_loopback'] == 110.0
     assert budget['cores_without_recorder_loopback'] == 60.0       # the limit's stand-ins record too
     assert budget['share_goal'] == pytest.approx(0.15 * 300.0 / 0.85)     # shells = 15 % of (300 + shells)
     assert budget['limit_ratio_goal'] == pytest.approx(110.0 / 0.55 - 110.0 - 60.0)  # 30 us
+    # 55.6 us less Python: the loopback 166.7 us a step, DDS 400 - 1.2 x 55.6 = 333.3, twice that; the shells
+    # over DDS then take 150 - 66.7
+    assert budget['loopback_ratio_goal'] == pytest.approx(150.0 - 1.2 * (2 * 10_000 / 45.0 - 400.0) / 0.8)
+    assert budget['loopback_ratio_goal'] == pytest.approx(83.33, abs=0.01)
     assert 'sil_goal' not in budget                                # no revision measured: no such goal
 
     result['against'] = {'revision': 'abc', 'sil_rtf': {'revision': 20.0}}          # 500 us a step
@@ -118,6 +124,6 @@ def test_the_shell_budget_is_what_each_goal_leaves_after_the_messaging_limit_and
     assert budget['sil_goal_step'] == pytest.approx(500.0 / 1.55)
     assert budget['sil_goal'] == pytest.approx(500.0 / 1.55 - 110.0 - 60.0)
     line = throughput.shell_budget_line(budget, 'abc')
-    assert '<= 15 % of the step 52.9, sil_to_limit_ratio 30.0' in line
-    assert 'sil_rtf against abc 152.6 (a 323 us step)' in line
-    assert line.endswith("after the messaging limit's 110 us and the cores' 60.0")
+    assert 'share <= 15 % 52.9, loopback_to_sil >= 2 83.3, sil_to_limit >= 0.55 30.0' in line
+    assert 'sil_rtf >= 1.55x abc 152.6 (a 323 us step)' in line
+    assert line.endswith("the last two after the messaging limit's 110 us and the cores' 60.0")

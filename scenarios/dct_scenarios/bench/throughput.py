@@ -51,7 +51,8 @@ Every figure is measured in this one command, on this machine, side by side:
 ``shell_budget_us``
     What the goals leave the node shells, from this run's own figures (:func:`shell_budget`): the node
     shells' time now (over DDS and over the loopback); what the <= 15 % goal allows them with the rest of the
-    step as it is; what ``sil_to_limit_ratio`` >= 0.55 allows them, and with ``--against`` what the
+    step as it is; what ``loopback_to_sil_ratio`` >= 2 allows them (:func:`_loopback_ratio_allowance`);
+    what ``sil_to_limit_ratio`` >= 0.55 allows them, and with ``--against`` what the
     ``sil_rtf`` goal against the revision allows them: the step that goal asks for (the messaging limit's
     step over 0.55; the revision's closed-loop step over 1.55), less the messaging limit's step (the same
     topics, codecs, lockstep and recorder, with stand-ins that decode and encode but do no work), less the
@@ -406,7 +407,8 @@ def shell_budget(result: dict) -> dict:
     budget = {'node_shells': dds['node_shells_total'], 'node_shells_loopback': loopback['node_shells_total'],
               'messaging_limit_step': limit_step, 'cores_without_recorder_loopback': cores,
               'share_goal': share / (1.0 - share) * (dds['step'] - dds['node_shells_total']),
-              'limit_ratio_goal': limit_step / GOALS['sil_to_limit_ratio'] - limit_step - cores}
+              'limit_ratio_goal': limit_step / GOALS['sil_to_limit_ratio'] - limit_step - cores,
+              'loopback_ratio_goal': _loopback_ratio_allowance(result)}
     if 'against' in result:
         from .against import GOALS as AGAINST_GOALS
 
@@ -416,15 +418,27 @@ def shell_budget(result: dict) -> dict:
     return budget
 
 
+def _loopback_ratio_allowance(result: dict) -> float:
+    """What ``loopback_to_sil_ratio`` >= 2 allows the node shells over DDS: Python removed from both transports
+    shortens the loopback's step by its time there and the DDS step by ``work_slowdown_over_dds`` times that,
+    so the ratio reaches 2 once ``(2 * loopback_step - dds_step) / (2 - slowdown)`` us of it are gone (the
+    untimed runs' steps, medians)."""
+    period_us, slowdown = result['control_period_s'] * 1e6, result['work_slowdown_over_dds']
+    goal = GOALS['loopback_to_sil_ratio']
+    removed = (goal * period_us / result['loopback_rtf'] - period_us / result['sil_rtf']) / (goal - slowdown)
+    return result['step_breakdown_us']['node_shells_total'] - slowdown * removed
+
+
 def shell_budget_line(budget: dict, revision: str | None = None) -> str:
     """``shell_budget_us`` as one line of the report."""
     line = (f'  shell_budget_us: the node shells take {budget["node_shells"]:.1f} '
-            f'({budget["node_shells_loopback"]:.1f} over the loopback); the goals allow them: <= 15 % of the step '
-            f'{budget["share_goal"]:.1f}, sil_to_limit_ratio {budget["limit_ratio_goal"]:.1f}')
+            f'({budget["node_shells_loopback"]:.1f} over the loopback); the goals allow them: share <= 15 % '
+            f'{budget["share_goal"]:.1f}, loopback_to_sil >= 2 {budget["loopback_ratio_goal"]:.1f}, '
+            f'sil_to_limit >= 0.55 {budget["limit_ratio_goal"]:.1f}')
     if 'sil_goal' in budget:
-        line += f', sil_rtf against {revision} {budget["sil_goal"]:.1f} (a {budget["sil_goal_step"]:.0f} us step)'
-    return (line + f' -- after the messaging limit\'s {budget["messaging_limit_step"]:.0f} us and the cores\' '
-            f'{budget["cores_without_recorder_loopback"]:.1f}')
+        line += f', sil_rtf >= 1.55x {revision} {budget["sil_goal"]:.1f} (a {budget["sil_goal_step"]:.0f} us step)'
+    return (line + f'; the last {"two" if "sil_goal" in budget else "one"} after the messaging limit\'s '
+            f'{budget["messaging_limit_step"]:.0f} us and the cores\' {budget["cores_without_recorder_loopback"]:.1f}')
 
 
 def _work_us(breakdown: dict) -> float:
