@@ -11,6 +11,11 @@ the first), the vehicle, engine, output shaft and clutch signals of the plant st
 
 from __future__ import annotations
 
+import io
+import os
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
 from .metrics import driving_gear
@@ -59,10 +64,6 @@ def export_csv(rec, out_path):
     and pyarrow does it in C++ about three times as fast as numpy's ``savetxt`` did at 10 digits. Its writer
     works on one core; it releases the GIL, so blocks of rows are formatted on a thread per core and written
     in order (the same bytes as one call on the whole table: a row's text depends on that row alone)."""
-    import os
-    from collections import deque
-    from concurrent.futures import ThreadPoolExecutor
-
     import pyarrow as pa
 
     names = [name for name, _f in CSV_COLUMNS]
@@ -82,8 +83,6 @@ def export_csv(rec, out_path):
 
 def _csv_text(rows):
     """The CSV text of a table's rows, no header."""
-    import io
-
     from pyarrow import csv as pa_csv
 
     text = io.BytesIO()
